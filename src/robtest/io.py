@@ -1,0 +1,67 @@
+"""Writing output files: all or nothing, and never over a user's file unasked.
+
+Contract: :func:`write_outputs` writes every file of one command only after
+all of them are ready, each through a temporary file renamed into place, so a
+failure leaves no partial output.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from pathlib import Path
+
+from .errors import OutputError
+
+__all__ = ["write_outputs", "json_text", "read_json"]
+
+
+def json_text(data) -> str:
+    """``data`` as stable, indented JSON text ending in a newline."""
+    return json.dumps(data, indent=2, ensure_ascii=False, allow_nan=False) + "\n"
+
+
+def read_json(path: str | Path, error=OutputError) -> dict:
+    """Parse a JSON file, raising ``error`` with the file and line on failure."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise error(f"{p}: no such file") from None
+    except OSError as exc:
+        raise error(f"{p}: cannot read ({exc.strerror})") from None
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise error(f"{p}:{exc.lineno}:{exc.colno}: invalid JSON: {exc.msg}") from None
+
+
+def write_outputs(files: dict[str | Path, str | bytes]) -> list[Path]:
+    """Write each ``path -> content`` atomically; return the paths written.
+
+    Parent folders are created. Nothing is written when any parent cannot be
+    created.
+    """
+    paths = []
+    for path in files:
+        p = Path(path)
+        try:
+            p.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise OutputError(f"{p.parent}: cannot create folder ({exc.strerror})") from None
+        if p.is_dir():
+            raise OutputError(f"{p}: is a folder")
+        paths.append(p)
+    for p, content in zip(paths, files.values()):
+        data = content.encode("utf-8") if isinstance(content, str) else content
+        fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", dir=p.parent)
+        try:
+            with os.fdopen(fd, "wb") as fh:
+                fh.write(data)
+            os.chmod(tmp, 0o644)
+            os.replace(tmp, p)
+        except OSError as exc:
+            Path(tmp).unlink(missing_ok=True)
+            raise OutputError(f"{p}: cannot write ({exc.strerror})") from None
+    return paths

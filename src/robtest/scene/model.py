@@ -1,0 +1,189 @@
+"""The scene: frozen dataclasses, already validated, in internal units.
+
+Contract: lengths in millimetres, times in seconds, quaternions scalar first
+``(w, x, y, z)`` and of unit norm, positions as ``(3,) float`` arrays in the
+robot's base frame. Nothing here refers to YAML or files; :mod:`.load` builds
+these from a scene file and rejects anything that would break them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Union
+
+import numpy as np
+
+__all__ = [
+    "Sphere",
+    "Box",
+    "Cylinder",
+    "Capsule",
+    "Implicit",
+    "Shape",
+    "Zone",
+    "Point",
+    "SearchSpec",
+    "ProgramSpec",
+    "CheckSpec",
+    "Scene",
+    "DEFAULT_ORIENTATION",
+]
+
+#: Tool pointing straight down (180 degrees about x), the RAPID default.
+DEFAULT_ORIENTATION = (0.0, 1.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True, eq=False)
+class Sphere:
+    """Ball of ``radius`` mm around ``center`` ``(3,) float``."""
+
+    center: np.ndarray
+    radius: float
+
+
+@dataclass(frozen=True, eq=False)
+class Box:
+    """Box, possibly rotated.
+
+    ``center`` ``(3,) float``, ``half_size`` ``(3,) float`` (all > 0) and
+    ``rotation`` ``(3, 3) float`` whose columns are the box's axes in the base
+    frame (identity for an axis-aligned box).
+    """
+
+    center: np.ndarray
+    half_size: np.ndarray
+    rotation: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class Cylinder:
+    """Capped cylinder of ``radius`` mm around the axis ``start`` -> ``end``."""
+
+    start: np.ndarray
+    end: np.ndarray
+    radius: float
+
+
+@dataclass(frozen=True, eq=False)
+class Capsule:
+    """Segment ``start`` -> ``end`` swept by a ball of ``radius`` mm."""
+
+    start: np.ndarray
+    end: np.ndarray
+    radius: float
+
+
+@dataclass(frozen=True, eq=False)
+class Implicit:
+    """Region where every inequality over ``x, y, z`` holds (their conjunction).
+
+    ``inequalities`` keeps the user's text; ``box`` is an optional bounding
+    box ``(3, 2) float`` of ``[low, high]`` rows for x, y, z that the region
+    lies within.
+    """
+
+    inequalities: tuple[str, ...]
+    box: np.ndarray | None = None
+
+
+Shape = Union[Sphere, Box, Cylinder, Capsule, Implicit]
+
+
+@dataclass(frozen=True, eq=False)
+class Zone:
+    """A forbidden region: no move may cross it or come within clearance."""
+
+    name: str
+    shape: Shape
+
+
+@dataclass(frozen=True, eq=False)
+class Point:
+    """A named target: ``at`` ``(3,) float`` mm, ``orientation`` (w, x, y, z) or None."""
+
+    name: str
+    at: np.ndarray
+    orientation: tuple[float, float, float, float] | None = None
+
+
+@dataclass(frozen=True)
+class SearchSpec:
+    """What to search for (the paper's C_max, N_p and N_t).
+
+    ``start``/``end`` are point names or None; ``max_visits`` >= 1 (1 means a
+    loop-free path); ``time_limit_s`` > 0.
+    """
+
+    start: str | None = None
+    end: str | None = None
+    min_cost: float = 0.0
+    max_visits: int = 1
+    time_limit_s: float = 10.0
+
+
+@dataclass(frozen=True)
+class ProgramSpec:
+    """How a trajectory becomes a robot program.
+
+    ``speed`` is a RAPID speeddata name (``v5`` ... ``v7000``, ``vmax``) or a
+    number in mm/s; ``zone`` a zonedata name (``fine``, ``z0`` ... ``z200``);
+    ``orientation`` the tool orientation for points that have none;
+    ``acceleration_mm_s2`` the TCP acceleration used by the simulator and by
+    URScript's ``a=``.
+    """
+
+    module: str = "robtest_trajectory"
+    speed: str | float = "v1000"
+    zone: str = "fine"
+    tool: str = "tool0"
+    wobj: str | None = None
+    orientation: tuple[float, float, float, float] = DEFAULT_ORIENTATION
+    acceleration_mm_s2: float = 2000.0
+
+
+@dataclass(frozen=True)
+class CheckSpec:
+    """Thresholds an execution is judged against (None: not judged on it)."""
+
+    max_deviation_mm: float | None = None
+    max_delay_s: float | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class Scene:
+    """A whole scene, validated.
+
+    ``cost`` is ``(n, n) float`` in the order of ``points``: the cost of the
+    move i -> j, NaN where the cost gives no arc (the diagonal is NaN).
+    ``cost_kind`` is ``"distance"``, ``"table"`` or ``"matrix"``.
+    ``source`` is the file it was read from, or None.
+    """
+
+    name: str
+    workspace: Shape
+    zones: tuple[Zone, ...]
+    clearance: float
+    points: tuple[Point, ...]
+    cost: np.ndarray
+    cost_kind: str = "distance"
+    search: SearchSpec = field(default_factory=SearchSpec)
+    program: ProgramSpec = field(default_factory=ProgramSpec)
+    check: CheckSpec = field(default_factory=CheckSpec)
+    source: str | None = None
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(p.name for p in self.points)
+
+    @property
+    def positions(self) -> np.ndarray:
+        """``(n, 3) float`` positions in the order of ``points``."""
+        if not self.points:
+            return np.zeros((0, 3))
+        return np.stack([p.at for p in self.points])
+
+    @property
+    def symmetric_cost(self) -> bool:
+        """True when the move i -> j costs what j -> i does (and both exist or not)."""
+        c = self.cost
+        return bool(np.array_equal(c, c.T, equal_nan=True))

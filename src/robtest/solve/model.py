@@ -1,0 +1,66 @@
+"""What every solver takes and returns.
+
+Contract: a solver is a function ``solve(graph, options) -> Solution`` that
+keeps ``options.time_limit_s`` end to end (model building included), never
+claims ``optimal`` or a ``bound`` it has not proved, and returns a path that
+:func:`robtest.solve.validate.check_path` accepts. Points are graph indices.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+__all__ = ["SearchOptions", "Progress", "Solution", "STATUSES"]
+
+STATUSES = ("optimal", "feasible", "infeasible", "unknown")
+
+
+@dataclass(frozen=True)
+class Progress:
+    """A snapshot of a running search, for a live progress line."""
+
+    elapsed_s: float
+    cost: float | None
+    bound: float | None
+
+
+@dataclass(frozen=True)
+class SearchOptions:
+    """Constraints and budget of one search.
+
+    ``start``/``end`` are graph indices or None; ``max_visits`` >= 1;
+    ``deterministic`` asks for the same answer on every run (fixed seed and a
+    deterministic time budget where the solver has one); ``workers`` None
+    lets the solver choose; ``on_progress`` is called now and then from the
+    solving thread.
+    """
+
+    start: int | None = None
+    end: int | None = None
+    min_cost: float = 0.0
+    max_visits: int = 1
+    time_limit_s: float = 10.0
+    deterministic: bool = False
+    workers: int | None = None
+    seed: int = 0
+    on_progress: Callable[[Progress], None] | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
+class Solution:
+    """A solver's answer.
+
+    ``status`` is one of :data:`STATUSES`; ``path`` the point indices in
+    order (empty unless a trajectory was found); ``cost`` its cost as the
+    solver sees it (the plan recomputes it from the scene); ``bound`` a proved
+    upper bound on every trajectory's cost, or None; ``stats`` free-form
+    numbers for benchmarks (kept out of result files when deterministic).
+    """
+
+    status: str
+    path: tuple[int, ...] = ()
+    cost: float | None = None
+    bound: float | None = None
+    solver: str = ""
+    stats: dict = field(default_factory=dict)
