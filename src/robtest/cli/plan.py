@@ -1,0 +1,118 @@
+"""``robtest plan``: search the trajectory of maximum cost in a scene."""
+
+from __future__ import annotations
+
+import argparse
+
+from ..io import json_text, write_outputs
+from ..plan import plan_scene, search_spec_with
+from ..scene.load import load_scene
+from ..solve import SOLVERS
+from .progress import ProgressLine
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "plan",
+        help="find the trajectory of maximum cost",
+        description=(
+            "Build the reachability graph of SCENE and find the trajectory of maximum cost "
+            "within the time contract. Options override the scene's search section."
+        ),
+    )
+    p.add_argument("scene", metavar="SCENE", help="scene file (YAML or JSON)")
+    p.add_argument("--json", metavar="FILE", help="write the result file here")
+    p.add_argument("--time-limit", type=_positive_float, metavar="S", help="time contract in seconds")
+    p.add_argument("--start", metavar="P", help="the trajectory starts at point P")
+    p.add_argument("--end", metavar="P", help="the trajectory ends at point P")
+    p.add_argument("--min-cost", type=_non_negative_float, metavar="C", help="nothing cheaper is wanted")
+    p.add_argument("--max-visits", type=_positive_int, metavar="K", help="visits allowed per point (1: loop-free)")
+    p.add_argument("--solver", choices=sorted(SOLVERS), default="cpsat", help="search method (default cpsat)")
+    p.add_argument("--workers", type=_positive_int, metavar="N", help="solver threads (default: what measures best)")
+    p.add_argument("--deterministic", action="store_true", help="same input, same output byte for byte")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress line and no summary")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    scene = load_scene(args.scene)
+    search = search_spec_with(
+        scene.search,
+        start=args.start,
+        end=args.end,
+        min_cost=args.min_cost,
+        max_visits=args.max_visits,
+        time_limit_s=args.time_limit,
+    )
+    line = ProgressLine(enabled=not args.quiet)
+    try:
+        plan, _graph = plan_scene(
+            scene,
+            search,
+            solver=args.solver,
+            deterministic=args.deterministic,
+            workers=args.workers,
+            on_progress=line.update,
+        )
+    finally:
+        line.close()
+    files = {}
+    if args.json:
+        files[args.json] = json_text(plan.to_dict(deterministic=args.deterministic))
+    written = write_outputs(files)
+    if not args.quiet:
+        print(summary(plan))
+        for path in written:
+            print(f"wrote {path}")
+    return 0
+
+
+def summary(plan) -> str:
+    """A few readable lines: status, cost, bound, gap, path, graph, times."""
+    lines = [f"{plan.scene}: {plan.status} ({plan.solver})"]
+    if plan.cost is not None:
+        lines.append(f"  cost   {plan.cost:.3f}")
+    if plan.bound is not None:
+        gap = f"  gap {plan.gap:.2%}" if plan.gap is not None else ""
+        lines.append(f"  bound  {plan.bound:.3f}{gap}")
+    if plan.path:
+        lines.append(f"  path   {' -> '.join(plan.path)}  ({len(plan.path) - 1} moves)")
+    lines.append(
+        f"  graph  {plan.graph_points} points, {plan.graph_arcs} arcs, density {plan.graph_density:.3f}"
+    )
+    lines.append(f"  time   reach {plan.reach_s:.3f} s, search {plan.solve_s:.3f} s, total {plan.total_s:.3f} s")
+    return "\n".join(lines)
+
+
+def _positive_float(text: str) -> float:
+    value = _float(text)
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
+    return value
+
+
+def _non_negative_float(text: str) -> float:
+    value = _float(text)
+    if not value >= 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {text}")
+    return value
+
+
+def _float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if value != value or value in (float("inf"), float("-inf")):
+        raise argparse.ArgumentTypeError(f"must be finite, got {text}")
+    return value
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {text}")
+    return value
