@@ -1,0 +1,22 @@
+"""Scenes: the model (frozen dataclasses) and loading them from YAML or JSON files.
+
+``load_scene(path)`` and ``scene_from_dict(data, base_dir, source)`` return a
+validated :class:`Scene` or raise one :class:`~robtest.errors.SceneError`
+listing every problem with its location.
+"""
+
+from .load import load_scene, scene_from_dict
+from .model import Box, Capsule, Cylinder, Implicit, Point, Scene, Sphere, Zone
+
+__all__ = [
+    "load_scene",
+    "scene_from_dict",
+    "Scene",
+    "Zone",
+    "Point",
+    "Sphere",
+    "Box",
+    "Cylinder",
+    "Capsule",
+    "Implicit",
+]

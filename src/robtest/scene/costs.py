@@ -1,0 +1,152 @@
+"""The cost of each move: ``distance``, ``{table: FILE}`` or ``{matrix: [[...]]}``.
+
+Contract: :func:`parse_cost` returns ``(kind, cost)`` with ``cost`` an
+``(n, n) float`` matrix in the order of the points, the cost of the move
+i -> j, NaN where there is no arc and on the diagonal; every cost is finite
+and >= 0. ``distance`` is the Euclidean length in mm. A table is directed: a
+pair absent from it has no arc.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from .csvfiles import read_csv_rows, resolve_file
+from .fields import Field, describe, did_you_mean, format_number, unknown_key_message
+
+__all__ = ["COST_KINDS", "parse_cost", "distance_cost", "TABLE_COLUMNS"]
+
+#: Header of a cost table.
+TABLE_COLUMNS = ("from", "to", "cost")
+
+CostParser = Callable[[Field, tuple, np.ndarray, "Path | None"], "np.ndarray | None"]
+
+
+def distance_cost(positions: np.ndarray) -> np.ndarray:
+    """Euclidean distances ``(n, n) float`` between ``positions`` ``(n, 3) float``, NaN diagonal.
+
+    Examples
+    --------
+    >>> distance_cost(np.array([[0.0, 0, 0], [3, 4, 0]]))[0, 1]
+    5.0
+    """
+    diff = positions[:, None, :] - positions[None, :, :]
+    cost = np.sqrt(np.einsum("ijk,ijk->ij", diff, diff))
+    np.fill_diagonal(cost, np.nan)
+    return cost
+
+
+def cost_from_table(f: Field, names: tuple, positions: np.ndarray, base_dir: Path | None):
+    """A directed CSV table ``from,to,cost``; absent pairs have no arc."""
+    path = resolve_file(f, base_dir)
+    if path is None:
+        return None
+    rows = read_csv_rows(f, path, TABLE_COLUMNS)
+    if rows is None:
+        return None
+    problems = f.problems
+    file = str(path)
+    index = {name: i for i, name in enumerate(names)}
+    n = len(names)
+    cost = np.full((n, n), np.nan)
+    first_line: dict[tuple[int, int], int] = {}
+    ok = True
+    for line, row in rows:
+        ends = []
+        for column in ("from", "to"):
+            name = row[column]
+            if name not in index:
+                problems.add_in_file(file, line, f"{column}: unknown point {name!r}{did_you_mean(name, names)}")
+            ends.append(index.get(name))
+        value = _table_cost(row["cost"], lambda m, line=line: problems.add_in_file(file, line, m))
+        if None in ends or value is None:
+            ok = False
+            continue
+        i, j = ends
+        if i == j:
+            problems.add_in_file(file, line, f"a move from {row['from']!r} to itself has no meaning")
+            ok = False
+            continue
+        if (i, j) in first_line:
+            problems.add_in_file(
+                file, line,
+                f"duplicate row {row['from']} -> {row['to']} (first on line {first_line[(i, j)]})",
+            )
+            ok = False
+            continue
+        first_line[(i, j)] = line
+        cost[i, j] = value
+    return cost if ok else None
+
+
+def cost_from_matrix(f: Field, names: tuple, positions: np.ndarray, base_dir: Path | None):
+    """An n x n list of lists in the order of the points, null for no arc (and on the diagonal)."""
+    n = len(names)
+    if not isinstance(f.value, list) or len(f.value) != n:
+        f.report(f"must be a list of {n} rows (one per point), got {describe(f.value)}")
+        return None
+    cost = np.full((n, n), np.nan)
+    ok = True
+    for i, row in enumerate(f.items()):
+        if not isinstance(row.value, list) or len(row.value) != n:
+            row.report(f"must be a list of {n} costs (one per point), got {describe(row.value)}")
+            ok = False
+            continue
+        for j, item in enumerate(row.items()):
+            if item.value is None:
+                continue
+            value = item.number(minimum=0)
+            if value is None:
+                ok = False
+            elif i == j:
+                if value != 0:
+                    item.report(f"the diagonal (a move to itself) must be null or 0, got {format_number(value)}")
+                    ok = False
+            else:
+                cost[i, j] = value
+    return cost if ok else None
+
+
+#: Cost kinds written as a mapping: ``cost: {KEY: ...}`` -> its reader.
+COST_KINDS: dict[str, CostParser] = {
+    "table": cost_from_table,
+    "matrix": cost_from_matrix,
+}
+
+
+def parse_cost(f: Field, names: tuple, positions: np.ndarray, base_dir: Path | None):
+    """``(kind, cost (n, n) float)``, or ``(kind, None)`` after reporting problems."""
+    if f.missing or f.value == "distance":
+        return "distance", distance_cost(positions)
+    if isinstance(f.value, dict) and len(f.value) == 1 and next(iter(f.value)) in COST_KINDS:
+        kind = next(iter(f.value))
+        return kind, COST_KINDS[kind](f.at(kind), names, positions, base_dir)
+    if isinstance(f.value, dict) and f.value:
+        for key in f.value:
+            if key not in COST_KINDS:
+                f.at(key).report(unknown_key_message(key, tuple(COST_KINDS)))
+        if all(key in COST_KINDS for key in f.value):
+            f.report(f"must hold exactly one of {', '.join(COST_KINDS)}")
+        return "distance", None
+    hint = did_you_mean(f.value, ("distance",)) if isinstance(f.value, str) else ""
+    f.report(f"must be 'distance', {{table: FILE}} or {{matrix: [[...]]}}, got {describe(f.value)}{hint}")
+    return "distance", None
+
+
+def _table_cost(text: str, report) -> float | None:
+    try:
+        value = float(text)
+    except ValueError:
+        report(f"cost: must be a number, got {text!r}")
+        return None
+    if not math.isfinite(value):
+        report(f"cost: must be a finite number, got {text!r}")
+        return None
+    if value < 0:
+        report(f"cost: must be >= 0, got {format_number(value)}")
+        return None
+    return value

@@ -1,0 +1,121 @@
+"""Files a scene refers to (CSV tables, RAPID modules): finding and reading them.
+
+Contract: relative names resolve against the scene file's folder;
+:func:`read_csv_rows` returns the rows of a CSV file with a header as dicts
+keyed by column name, each with its 1-based line, or None after reporting a
+missing or unreadable file, a missing header column or an unknown one (with
+a did-you-mean). Blank lines and lines starting with ``#`` are skipped.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+from pathlib import Path
+
+from .fields import Field, Problems, unknown_key_message
+
+__all__ = ["resolve_file", "read_text_file", "read_csv_rows", "CsvRow"]
+
+CsvRow = tuple[int, dict[str, str]]
+
+
+def resolve_file(f: Field, base_dir: Path | None) -> Path | None:
+    """The file named by the string at ``f``, relative to ``base_dir``."""
+    name = f.text()
+    if name is None:
+        return None
+    path = Path(name).expanduser()
+    if not path.is_absolute() and base_dir is not None:
+        path = Path(base_dir) / path
+    return path
+
+
+def read_text_file(f: Field, path: Path) -> str | None:
+    """The text of ``path``, or None after reporting (at ``f``) why it cannot be read."""
+    try:
+        return path.read_text(encoding="utf-8-sig")
+    except FileNotFoundError:
+        f.report(f"no such file: {path}")
+    except IsADirectoryError:
+        f.report(f"is a folder, not a file: {path}")
+    except UnicodeDecodeError:
+        f.report(f"not a UTF-8 text file: {path}")
+    except OSError as exc:
+        f.report(f"cannot read {path}: {exc.strerror}")
+    return None
+
+
+def read_csv_rows(
+    f: Field,
+    path: Path,
+    required: tuple[str, ...],
+    optional: tuple[str, ...] = (),
+) -> list[CsvRow] | None:
+    """Rows of the CSV file at ``path`` as ``(line, {column: text})``.
+
+    Parameters
+    ----------
+    f : Field
+        Where the file is named in the scene (problems about the file go there).
+    path : Path
+        The resolved file.
+    required, optional : tuple of str
+        Column names the header must and may hold (in any order, case and
+        surrounding spaces ignored).
+
+    Returns
+    -------
+    list of (int, dict) or None
+        None when the file or its header is unusable (already reported).
+        A row with the wrong number of fields is reported and left out.
+    """
+    text = read_text_file(f, path)
+    if text is None:
+        return None
+    problems: Problems = f.problems
+    reader = csv.reader(io.StringIO(text))
+    header: list[str] | None = None
+    rows: list[CsvRow] = []
+    try:
+        for fields in reader:
+            line = reader.line_num
+            if not fields or all(not x.strip() for x in fields) or fields[0].lstrip().startswith("#"):
+                continue
+            if header is None:
+                header = [x.strip().lower() for x in fields]
+                if not _header_ok(header, required, optional, problems, str(path), line):
+                    return None
+                continue
+            if len(fields) != len(header):
+                problems.add_in_file(
+                    str(path), line, f"expected {len(header)} fields ({','.join(header)}), got {len(fields)}"
+                )
+                continue
+            rows.append((line, {k: v.strip() for k, v in zip(header, fields)}))
+    except csv.Error as exc:
+        problems.add_in_file(str(path), reader.line_num, f"invalid CSV: {exc}")
+        return None
+    if header is None:
+        problems.add_in_file(str(path), None, f"empty: expected a header {','.join(required)}")
+        return None
+    return rows
+
+
+def _header_ok(header, required, optional, problems: Problems, file: str, line: int) -> bool:
+    ok = True
+    for name in header:
+        if name not in required and name not in optional:
+            problems.add_in_file(file, line, "header: " + unknown_key_message(name, required + optional).replace("key", "column", 1))
+            ok = False
+    missing = [name for name in required if name not in header]
+    if missing:
+        problems.add_in_file(
+            file, line, f"header: missing column {', '.join(missing)} (expected {','.join(required)})"
+        )
+        ok = False
+    duplicated = sorted({name for name in header if header.count(name) > 1})
+    if duplicated:
+        problems.add_in_file(file, line, f"header: column {', '.join(duplicated)} given twice")
+        ok = False
+    return ok

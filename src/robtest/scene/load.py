@@ -1,0 +1,231 @@
+"""Loading a scene file (YAML or JSON) into a validated :class:`~.model.Scene`.
+
+Contract: :func:`load_scene` and :func:`scene_from_dict` either return a
+Scene that satisfies every rule of the scene format (docs/scene-format.md) or
+raise one :class:`~robtest.errors.SceneError` listing every problem found,
+each located as ``file:line: path: message`` (``cell.yaml:12:
+zones[2].radius: must be > 0, got -5``); problems in a file the scene refers
+to (a CSV table) carry that file's name and line. Relative file names resolve
+against the scene file's folder. Nothing is written anywhere.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import SceneError
+from ..geometry.points import point_distance
+from .costs import parse_cost
+from .fields import Field, Problems, describe, format_number
+from .model import Scene, Zone
+from .points import PointEntry, parse_points
+from .sections import parse_check, parse_program, parse_search
+from .shapes import WORKSPACE_KINDS, ZONE_KINDS
+from .yamlsource import parse_document
+
+__all__ = ["load_scene", "scene_from_dict", "FORMAT_VERSION", "RESERVED_ZONE_NAMES"]
+
+#: The ``robtest:`` version this loader reads.
+FORMAT_VERSION = 1
+
+#: Names the graph file uses for blockers that are not zones.
+RESERVED_ZONE_NAMES = ("workspace", "cost")
+
+_REQUIRED = ("robtest", "workspace", "points")
+_OPTIONAL = ("name", "zones", "clearance", "cost", "search", "program", "check")
+
+
+def load_scene(path: str | Path) -> Scene:
+    """Read and validate the scene file at ``path``.
+
+    Parameters
+    ----------
+    path : str or Path
+        A YAML file, or JSON (``.json``); messages name it as given.
+
+    Returns
+    -------
+    Scene
+
+    Raises
+    ------
+    SceneError
+        With every problem of the scene, or why the file cannot be read.
+
+    Examples
+    --------
+    >>> from importlib.resources import files
+    >>> scene = load_scene(files("robtest") / "examples" / "fig3.yaml")
+    >>> scene.name, len(scene.points), scene.cost.shape
+    ('fig3', 6, (6, 6))
+    """
+    path = Path(path)
+    name = str(path)
+    try:
+        text = path.read_text(encoding="utf-8-sig")
+    except FileNotFoundError:
+        raise SceneError([f"{name}: no such file"]) from None
+    except IsADirectoryError:
+        raise SceneError([f"{name}: is a folder, not a scene file"]) from None
+    except UnicodeDecodeError:
+        raise SceneError([f"{name}: not a UTF-8 text file"]) from None
+    except OSError as exc:
+        raise SceneError([f"{name}: cannot read ({exc.strerror})"]) from None
+    doc = parse_document(text, name, json_text=path.suffix.lower() == ".json")
+    problems = Problems(file=name, lines=doc.lines, items=list(doc.problems))
+    return _build(doc.data, problems, path.parent, name, path.stem)
+
+
+def scene_from_dict(data: dict, base_dir: str | Path | None = None, source: str | None = None) -> Scene:
+    """Validate plain scene data (as parsed from YAML or JSON).
+
+    Parameters
+    ----------
+    data : dict
+        The scene's content.
+    base_dir : str or Path, optional
+        Folder that relative file names (CSV tables, point files) resolve against;
+        the current folder when None.
+    source : str, optional
+        How to name the scene in messages; also ``Scene.source``.
+
+    Returns
+    -------
+    Scene
+
+    Raises
+    ------
+    SceneError
+        With every problem found (located by path; no lines without a file).
+
+    Examples
+    --------
+    >>> scene = scene_from_dict({
+    ...     "robtest": 1,
+    ...     "workspace": {"sphere": {"center": [0, 0, 0], "radius": 100}},
+    ...     "points": [{"name": "a", "at": [0, 0, 0]}, {"name": "b", "at": [30, 40, 0]}],
+    ... })
+    >>> float(scene.cost[0, 1])
+    50.0
+    """
+    problems = Problems(file=source)
+    base = Path(base_dir) if base_dir is not None else None
+    return _build(data, problems, base, source, "scene")
+
+
+def _build(data, problems: Problems, base_dir: Path | None, source: str | None, default_name: str) -> Scene:
+    root = Field(data, (), problems)
+    if not isinstance(data, dict):
+        root.report(f"a scene must be a mapping (robtest: 1, workspace, points, ...), got {describe(data)}")
+        problems.raise_if_any()
+    root.mapping(required=_REQUIRED, optional=_OPTIONAL)
+    _check_version(root.at("robtest"))
+    name = root.at("name").text(default=default_name)
+    workspace = _parse_kind(root.at("workspace"), WORKSPACE_KINDS, "workspace")
+    zones = _parse_zones(root.at("zones"))
+    clearance = root.at("clearance").number(minimum=0, default=0.0)
+    entries = parse_points(root.at("points"), base_dir)
+    _check_placement(entries, workspace, zones, clearance)
+    points = tuple(entry.point for entry in entries)
+    names = tuple(p.name for p in points)
+    positions = np.stack([p.at for p in points]) if points else np.zeros((0, 3))
+    cost_kind, cost = parse_cost(root.at("cost"), names, positions, base_dir)
+    search = parse_search(root.at("search"), names)
+    program = parse_program(root.at("program"))
+    check = parse_check(root.at("check"))
+    problems.raise_if_any()
+    return Scene(
+        name=name,
+        workspace=workspace,
+        zones=tuple(zones),
+        clearance=clearance,
+        points=points,
+        cost=cost,
+        cost_kind=cost_kind,
+        search=search,
+        program=program,
+        check=check,
+        source=source,
+    )
+
+
+def _check_version(f: Field) -> None:
+    if f.missing:
+        return  # reported as a missing required key
+    version = f.integer()
+    if version is not None and version != FORMAT_VERSION:
+        f.report(f"unsupported format version {version} (this robtest reads {FORMAT_VERSION})")
+
+
+def _parse_kind(f: Field, kinds: dict, what: str, extra: tuple[str, ...] = ()):
+    """The one shape of ``kinds`` named by a key of the mapping at ``f`` (besides ``extra`` keys)."""
+    if f.missing or not f.mapping(optional=tuple(kinds) + extra):
+        return None
+    given = [key for key in f.value if key in kinds]
+    if len(given) != 1:
+        if len(given) > 1:
+            f.report(f"must have exactly one {what} kind, got {', '.join(given)}")
+        elif all(key in extra for key in f.value):
+            f.report(f"must have a {what} kind: one of {', '.join(kinds)}")
+        return None
+    return kinds[given[0]](f.at(given[0]))
+
+
+def _parse_zones(f: Field) -> list[Zone]:
+    if f.missing or f.value is None:
+        return []
+    if not isinstance(f.value, list):
+        f.report(f"must be a list of zones, got {describe(f.value)}")
+        return []
+    zones = []
+    first: dict[str, int] = {}
+    for i, item in enumerate(f.items()):
+        if not isinstance(item.value, dict):
+            item.report(f"a zone must be a mapping {{name, KIND: {{...}}}}, got {describe(item.value)}")
+            continue
+        name = item.at("name").text()
+        if name is not None:
+            if name in RESERVED_ZONE_NAMES:
+                item.at("name").report(f"{name!r} is reserved (the graph file uses it), choose another name")
+                name = None
+            elif name in first:
+                item.at("name").report(f"duplicate zone name {name!r} (first at zones[{first[name]}])")
+                name = None
+            else:
+                first[name] = i
+        shape = _parse_kind(item, ZONE_KINDS, "zone", extra=("name",))
+        if name is not None and shape is not None:
+            zones.append(Zone(name=name, shape=shape))
+    return zones
+
+
+def _check_placement(entries: list[PointEntry], workspace, zones: list[Zone], clearance) -> None:
+    """Report each point outside the workspace, inside a zone or within ``clearance`` of one."""
+    if not entries:
+        return
+    positions = np.stack([e.point.at for e in entries])
+    if workspace is not None:
+        beyond = point_distance(positions, workspace)
+        if beyond is not None:
+            for k in np.flatnonzero(beyond > 0):
+                entries[k].report(
+                    f"point {entries[k].point.name!r} is outside the workspace "
+                    f"({format_number(round(float(beyond[k]), 3))} mm beyond it)"
+                )
+    if clearance is None:
+        return
+    for zone in zones:
+        distance = point_distance(positions, zone.shape)
+        if distance is None:
+            continue  # a kind without a point distance: its moves are still tested
+        for k in np.flatnonzero(distance <= clearance):
+            point = entries[k].point.name
+            if distance[k] == 0:
+                entries[k].report(f"point {point!r} is inside zone {zone.name!r}")
+            else:
+                entries[k].report(
+                    f"point {point!r} is {format_number(round(float(distance[k]), 3))} mm from "
+                    f"zone {zone.name!r}, within the clearance {format_number(clearance)} mm"
+                )

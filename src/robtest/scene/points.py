@@ -1,0 +1,193 @@
+"""The cloud of named points: an inline list, or a file through a registry of sources.
+
+Contract: :func:`parse_points` reads ``points`` (a list of ``{name, at,
+orientation?}``, or a mapping with exactly one key of :data:`POINT_SOURCES`:
+``{csv: FILE}``, ``{rapid: FILE.mod}``) into :class:`PointEntry` items, each
+able to report a problem at its own location (scene path, or file and line).
+Names are unique; orientations are unit quaternions ``(w, x, y, z)`` or None.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from ..errors import SceneError
+from .csvfiles import read_csv_rows, resolve_file
+from .fields import Field, checked_quaternion, describe, unknown_key_message
+from .model import Point
+from .yamlsource import format_path
+
+__all__ = ["PointEntry", "POINT_SOURCES", "parse_points", "CSV_POSITION", "CSV_ORIENTATION"]
+
+#: Columns of a points CSV: required position, optional orientation (all four or none).
+CSV_POSITION = ("name", "x", "y", "z")
+CSV_ORIENTATION = ("qw", "qx", "qy", "qz")
+
+
+@dataclass
+class PointEntry:
+    """A point with where it was written: ``report(message)`` adds a problem there."""
+
+    point: Point
+    where: str
+    report: Callable[[str], None]
+
+
+PointSource = Callable[[Field, "Path | None"], "list[PointEntry] | None"]
+
+
+def points_from_list(f: Field) -> list[PointEntry]:
+    """The inline list ``[{name, at, orientation?}, ...]``."""
+    entries = []
+    for item in f.items():
+        if not item.mapping(required=("name", "at"), optional=("orientation",)):
+            continue
+        name = item.at("name").text()
+        at = item.at("at").vector()
+        orientation = item.at("orientation").quaternion(default=None)
+        if name is None or at is None or (orientation is None and "orientation" in item.value):
+            continue
+        entries.append(
+            PointEntry(Point(name, at, orientation), format_path(item.path), item.report)
+        )
+    return entries
+
+
+def points_from_csv(f: Field, base_dir: Path | None) -> list[PointEntry] | None:
+    """A CSV file with header ``name,x,y,z`` and optionally ``qw,qx,qy,qz``."""
+    path = resolve_file(f, base_dir)
+    if path is None:
+        return None
+    rows = read_csv_rows(f, path, CSV_POSITION, CSV_ORIENTATION)
+    if rows is None:
+        return None
+    problems = f.problems
+    file = str(path)
+    if rows and any(c in rows[0][1] for c in CSV_ORIENTATION):
+        missing = [c for c in CSV_ORIENTATION if c not in rows[0][1]]
+        if missing:
+            problems.add_in_file(file, None, f"header: orientation needs all of qw,qx,qy,qz, missing {','.join(missing)}")
+            return None
+    entries = []
+    for line, row in rows:
+        def report(message, line=line):
+            problems.add_in_file(file, line, message)
+
+        name = row["name"]
+        if not name:
+            report("name: must not be empty")
+            continue
+        at = _csv_numbers(row, ("x", "y", "z"), report)
+        orientation = None
+        if "qw" in row and any(row[c] for c in CSV_ORIENTATION):
+            q = _csv_numbers(row, CSV_ORIENTATION, report)
+            if q is None:
+                continue
+            orientation = checked_quaternion(q, lambda m: report(f"{name}: {m}"))
+            if orientation is None:
+                continue
+        if at is None:
+            continue
+        entries.append(PointEntry(Point(name, at, orientation), f"{file}:{line}", report))
+    return entries
+
+
+def points_from_rapid(f: Field, base_dir: Path | None) -> list[PointEntry] | None:
+    """The ``robtarget`` declarations of a RAPID module (via :mod:`robtest.scene.rapid`)."""
+    path = resolve_file(f, base_dir)
+    if path is None:
+        return None
+    if not path.is_file():
+        f.report(f"no such file: {path}")
+        return None
+    from .rapid import read_robtargets  # written with the RAPID emitter; only needed here
+
+    try:
+        targets = read_robtargets(path)
+    except SceneError as exc:
+        f.problems.items.extend(exc.problems)
+        return None
+    problems = f.problems
+    entries = []
+    for name, at, orientation, line in targets:
+        def report(message, line=line):
+            problems.add_in_file(str(path), line, message)
+
+        q = None
+        if orientation is not None:
+            q = checked_quaternion(np.asarray(orientation, dtype=float), report)
+            if q is None:
+                continue
+        entries.append(
+            PointEntry(Point(name, np.asarray(at, dtype=float), q), f"{path}:{line}", report)
+        )
+    return entries
+
+
+#: Point sources: the key of ``points: {KEY: FILE}`` -> its reader.
+POINT_SOURCES: dict[str, PointSource] = {
+    "csv": points_from_csv,
+    "rapid": points_from_rapid,
+}
+
+
+def parse_points(f: Field, base_dir: Path | None) -> list[PointEntry]:
+    """Every point of the scene, in order; duplicate names are reported (the first is kept)."""
+    if f.missing:
+        f.report("required, missing")
+        return []
+    if isinstance(f.value, list):
+        entries = points_from_list(f)
+    elif isinstance(f.value, dict):
+        keys = list(f.value)
+        if len(keys) != 1 or keys[0] not in POINT_SOURCES:
+            for key in keys:
+                if key not in POINT_SOURCES:
+                    f.at(key).report(unknown_key_message(key, tuple(POINT_SOURCES)))
+            if not keys or all(k in POINT_SOURCES for k in keys):
+                f.report(f"must name exactly one source of {', '.join(POINT_SOURCES)}, got {len(keys)}")
+            return []
+        entries = POINT_SOURCES[keys[0]](f.at(keys[0]), base_dir) or []
+    else:
+        f.report(
+            "must be a list of {name, at} or a mapping {csv: FILE} / {rapid: FILE}, "
+            f"got {describe(f.value)}"
+        )
+        return []
+    if not entries and not f.problems.items:
+        f.report("no points: at least one is required")
+    return _unique(entries)
+
+
+def _unique(entries: list[PointEntry]) -> list[PointEntry]:
+    first: dict[str, PointEntry] = {}
+    kept = []
+    for entry in entries:
+        seen = first.get(entry.point.name)
+        if seen is not None:
+            entry.report(f"duplicate point name {entry.point.name!r} (first at {seen.where})")
+            continue
+        first[entry.point.name] = entry
+        kept.append(entry)
+    return kept
+
+
+def _csv_numbers(row: dict[str, str], columns, report) -> np.ndarray | None:
+    values = []
+    for column in columns:
+        text = row[column]
+        try:
+            value = float(text)
+        except ValueError:
+            report(f"{column}: must be a number, got {text!r}")
+            return None
+        if not math.isfinite(value):
+            report(f"{column}: must be a finite number, got {text!r}")
+            return None
+        values.append(value)
+    return np.array(values, dtype=float)
