@@ -1,0 +1,442 @@
+"""Implicit zones and workspaces: straight moves tested by interval refutation.
+
+Contract. An :class:`~robtest.scene.model.Implicit` shape is the set of
+points of its box (all of space without one) where every inequality holds
+and every expression is defined. For the move ``p(t) = a + t (b - a)``,
+``t in [0, 1]``, codac 2 contracts and bisects the box ``[t] x a x b`` of the
+constraint system "p(t) is in the region" (for a zone) or "p(t) is outside
+it" (for a workspace), and each segment gets a status code:
+
+- ``FREE`` (0): the system is proved to have no solution: the move never
+  enters the zone (never leaves the workspace). This is the paper's
+  refutation.
+- ``BLOCKED`` (1): one point of the move is proved, by interval evaluation
+  at that point, to be inside the zone (outside the workspace).
+- ``UNDECIDED`` (2): neither, down to sub-segments of
+  :attr:`RefutationLimits.precision_mm` (a move that grazes the boundary),
+  or after :attr:`RefutationLimits.max_boxes` boxes. It counts as blocked.
+
+Both proofs are rigorous up to codac's outward rounding; the only floating
+point work outside codac is the box pre-filter, which widens the box by
+:data:`BOX_MARGIN_RELATIVE` before clipping so that it can only keep too
+much of a segment, never too little. Numpy sampling proposes points that
+codac then proves inside; it never decides a status by itself.
+
+Zones are closed under refutation: a move that touches the boundary of a
+region written with ``<=`` is not proved free. The scene's ``clearance`` is
+not applied to implicit zones: the margin belongs in the inequality itself
+(``x^2 + y^2 <= (300 + 20)^2``), because an offset of an arbitrary region
+has no inequality robtest could derive.
+"""
+
+from __future__ import annotations
+
+import weakref
+from dataclasses import dataclass
+
+import codac
+import numpy as np
+
+from ..scene.model import Implicit
+from .expr import Inequality, parse_inequality
+
+__all__ = [
+    "FREE",
+    "BLOCKED",
+    "UNDECIDED",
+    "RefutationLimits",
+    "DEFAULT_LIMITS",
+    "ImplicitRegion",
+    "compile_region",
+    "implicit_zone_status",
+    "implicit_workspace_status",
+    "segment_box_interval",
+    "BOX_MARGIN_RELATIVE",
+]
+
+FREE, BLOCKED, UNDECIDED = 0, 1, 2
+
+#: The box pre-filter clips segments to the box widened by this fraction of
+#: the coordinates' magnitude (plus as many mm), far above float rounding.
+BOX_MARGIN_RELATIVE = 1e-9
+
+#: Points sampled along each segment to find a point worth proving inside.
+SAMPLES_PER_SEGMENT = 17
+
+
+@dataclass(frozen=True)
+class RefutationLimits:
+    """When the interval solver stops bisecting a segment.
+
+    ``precision_mm``: a sub-segment shorter than this is not bisected further;
+    if it is neither refuted nor proved, the move is undecided.
+    ``max_boxes``: contractions allowed per segment before it is undecided.
+    """
+
+    precision_mm: float = 1e-3
+    max_boxes: int = 4000
+
+
+DEFAULT_LIMITS = RefutationLimits()
+
+
+def _open_bound(strict: bool) -> float:
+    # g < 0 is proved by an upper bound below zero: the largest such bound.
+    return codac.prev_float(0.0) if strict else 0.0
+
+
+class ImplicitRegion:
+    """An :class:`Implicit` shape compiled once into codac functions and contractors.
+
+    Parameters
+    ----------
+    shape : Implicit
+        Its inequalities are parsed here (a loaded scene's are already valid).
+
+    Attributes
+    ----------
+    inequalities : tuple of Inequality
+    box : (3, 2) float or None
+        ``[low, high]`` rows for x, y, z.
+    """
+
+    def __init__(self, shape: Implicit):
+        self.inequalities: tuple[Inequality, ...] = tuple(
+            parse_inequality(text) for text in shape.inequalities
+        )
+        self.box = None if shape.box is None else np.asarray(shape.box, dtype=float)
+        # One vector variable packs t and both end points: a contractor wants
+        # a function of one variable, and the function is built once per
+        # region instead of once per segment.
+        v = codac.VectorVar(7)
+        coords = {
+            name: v[1 + k] + v[0] * (v[4 + k] - v[1 + k]) for k, name in enumerate("xyz")
+        }
+        g = [ineq.nonpositive().to_codac(coords) for ineq in self.inequalities]
+        strict = [ineq.strict for ineq in self.inequalities]
+        k = len(g)
+
+        # Zone: every g_i <= 0 and p(t) in the box.
+        zone_outputs = list(g)
+        zone_closed = [[-codac.oo, 0.0]] * k
+        zone_inner = [[-codac.oo, _open_bound(s)] for s in strict]
+        if self.box is not None:
+            zone_outputs += [coords["x"], coords["y"], coords["z"]]
+            zone_closed += self.box.tolist()
+            zone_inner += self.box.tolist()
+        self._zone_f = codac.AnalyticFunction([v], codac.vec(*zone_outputs))
+        self._zone_ctc = codac.CtcInverse(self._zone_f, codac.IntervalVector(zone_closed))
+        self._zone_inner = codac.IntervalVector(zone_inner)
+
+        # Workspace: some g_i > 0, or undefined (the box is handled exactly
+        # outside codac: it is convex). NotIn keeps the points where F is
+        # undefined, which are outside the region.
+        self._space_f = codac.AnalyticFunction([v], codac.vec(*g))
+        inside = codac.IntervalVector([[-codac.oo, _open_bound(s)] for s in strict])
+        self._space_ctc = codac.CtcInverseNotIn(self._space_f, inside)
+        self._space_inside = codac.IntervalVector([[-codac.oo, 0.0]] * k)
+
+    # ------------------------------------------------------------ numpy side
+
+    def margins(self, points: np.ndarray) -> np.ndarray:
+        """``g_i`` at each point, NaN where undefined: ``(m, k) float``.
+
+        Parameters
+        ----------
+        points : (m, 3) float
+        """
+        p = np.asarray(points, dtype=float).reshape(-1, 3)
+        coords = {"x": p[:, 0], "y": p[:, 1], "z": p[:, 2]}
+        out = np.empty((len(p), len(self.inequalities)))
+        for i, ineq in enumerate(self.inequalities):
+            out[:, i] = np.broadcast_to(ineq.nonpositive().evaluate(coords), len(p))
+        return out
+
+    def contains(self, points: np.ndarray) -> np.ndarray:
+        """Whether each point is in the region, in floating point (not a proof).
+
+        Parameters
+        ----------
+        points : (m, 3) float
+
+        Returns
+        -------
+        (m,) bool
+
+        Examples
+        --------
+        >>> region = ImplicitRegion(Implicit(("x^2 + y^2 + z^2 <= 100^2",)))
+        >>> region.contains(np.array([[0, 0, 99.0], [0, 0, 101.0]])).tolist()
+        [True, False]
+        """
+        p = np.asarray(points, dtype=float).reshape(-1, 3)
+        inside = np.ones(len(p), dtype=bool)
+        for ineq in self.inequalities:
+            inside &= ineq.holds(p[:, 0], p[:, 1], p[:, 2])
+        if self.box is not None:
+            inside &= np.all((p >= self.box[:, 0]) & (p <= self.box[:, 1]), axis=1)
+        return inside
+
+    # ------------------------------------------------------------ codac side
+
+    def _zone_proved_at(self, seg: codac.IntervalVector, t: float) -> bool:
+        point = codac.IntervalVector(seg)
+        point[0] = codac.Interval(t)
+        r = self._zone_f.eval(codac.EvalMode.NATURAL, point)
+        return not r.is_empty() and r.is_subset(self._zone_inner)
+
+    def _outside_proved_at(self, seg: codac.IntervalVector, t: float) -> bool:
+        point = codac.IntervalVector(seg)
+        point[0] = codac.Interval(t)
+        r = self._space_f.eval(codac.EvalMode.NATURAL, point)
+        return r.is_empty() or not r.intersects(self._space_inside)
+
+    def _refute(self, ctc, proved_at, seg, t_range, length, limits) -> int:
+        """Depth-first contraction and bisection of ``[t]``, stopping at the first proof."""
+        eps_t = limits.precision_mm / length if length > 0 else np.inf
+        stack = [t_range]
+        undecided = False
+        boxes = 0
+        while stack:
+            boxes += 1
+            if boxes > limits.max_boxes:
+                return UNDECIDED
+            lo, hi = stack.pop()
+            box = codac.IntervalVector(seg)
+            box[0] = codac.Interval(lo, hi)
+            ctc.contract(box)
+            if box.is_empty():
+                continue
+            t = box[0]
+            if proved_at(seg, t.mid()):
+                return BLOCKED
+            if t.diam() <= eps_t:
+                undecided = True
+                continue
+            mid = t.mid()
+            stack.append((mid, t.ub()))
+            stack.append((t.lb(), mid))
+        return UNDECIDED if undecided else FREE
+
+    def _statuses(self, a, b, t_ranges, ctc, proved_at, candidate, limits) -> np.ndarray:
+        """Status of each segment given its t range (NaN: none) and sampled candidates."""
+        out = np.full(len(a), FREE, dtype=np.int8)
+        lengths = np.linalg.norm(b - a, axis=1)
+        for i in np.flatnonzero(~np.isnan(t_ranges[:, 0])):
+            seg = codac.IntervalVector(codac.Vector([0.0, *a[i], *b[i]]))
+            if not np.isnan(candidate[i]) and proved_at(seg, float(candidate[i])):
+                out[i] = BLOCKED
+                continue
+            out[i] = self._refute(
+                ctc, proved_at, seg, tuple(t_ranges[i]), float(lengths[i]), limits
+            )
+        return out
+
+    def zone_status(self, a, b, limits: RefutationLimits = DEFAULT_LIMITS) -> np.ndarray:
+        """Status of each segment against the region as a forbidden zone.
+
+        Parameters
+        ----------
+        a, b : (m, 3) float
+            End points in mm.
+        limits : RefutationLimits
+
+        Returns
+        -------
+        (m,) int8
+            FREE, BLOCKED or UNDECIDED.
+        """
+        a, b = _as_segments(a, b)
+        if self.box is None:
+            t_ranges = np.tile([0.0, 1.0], (len(a), 1))
+        else:
+            t_ranges = segment_box_interval(a, b, self.box)
+        samples = np.linspace(0.0, 1.0, SAMPLES_PER_SEGMENT)
+        candidate = self._sampled_candidate(a, b, t_ranges, samples, inside=True)
+        return self._statuses(
+            a, b, t_ranges, self._zone_ctc, self._zone_proved_at, candidate, limits
+        )
+
+    def workspace_status(self, a, b, limits: RefutationLimits = DEFAULT_LIMITS) -> np.ndarray:
+        """Status of each segment against the region as the workspace.
+
+        BLOCKED means that some point of the move is outside the region.
+
+        Parameters
+        ----------
+        a, b : (m, 3) float
+        limits : RefutationLimits
+
+        Returns
+        -------
+        (m,) int8
+        """
+        a, b = _as_segments(a, b)
+        t_ranges = np.tile([0.0, 1.0], (len(a), 1))
+        out_of_box = np.zeros(len(a), dtype=bool)
+        if self.box is not None:
+            # The box is convex: the move stays in it iff both ends do.
+            low, high = self.box[:, 0], self.box[:, 1]
+            for p in (a, b):
+                out_of_box |= np.any((p < low) | (p > high), axis=1)
+            t_ranges[out_of_box] = np.nan
+        samples = np.linspace(0.0, 1.0, SAMPLES_PER_SEGMENT)
+        candidate = self._sampled_candidate(a, b, t_ranges, samples, inside=False)
+        out = self._statuses(
+            a, b, t_ranges, self._space_ctc, self._outside_proved_at, candidate, limits
+        )
+        out[out_of_box] = BLOCKED
+        return out
+
+    def _sampled_candidate(self, a, b, t_ranges, samples, inside: bool) -> np.ndarray:
+        """Per segment, the sampled t deepest inside (outside) the region, or NaN.
+
+        Only a suggestion for the interval proof: it saves the bisection on
+        moves that plainly cross a zone (leave the workspace).
+        """
+        candidate = np.full(len(a), np.nan)
+        todo = np.flatnonzero(~np.isnan(t_ranges[:, 0]))
+        if todo.size == 0:
+            return candidate
+        lo, hi = t_ranges[todo, 0:1], t_ranges[todo, 1:2]
+        t = lo + (hi - lo) * samples[None, :]  # (r, s)
+        d = (b[todo] - a[todo])[:, None, :]
+        points = a[todo][:, None, :] + t[..., None] * d  # (r, s, 3)
+        g = self.margins(points.reshape(-1, 3)).reshape(len(todo), len(samples), -1)
+        with np.errstate(invalid="ignore"):
+            if inside:
+                worst = np.max(g, axis=2)  # NaN where undefined: never a candidate
+                score = np.where(worst < 0, worst, np.nan)
+            else:
+                worst = np.max(np.where(np.isnan(g), np.inf, g), axis=2)
+                score = np.where(worst > 0, -worst, np.nan)
+        has = ~np.all(np.isnan(score), axis=1)
+        best = np.nanargmin(np.where(has[:, None], score, 0.0), axis=1)
+        candidate[todo[has]] = t[has, best[has]]
+        return candidate
+
+
+def _as_segments(a, b) -> tuple[np.ndarray, np.ndarray]:
+    a = np.asarray(a, dtype=float).reshape(-1, 3)
+    b = np.asarray(b, dtype=float).reshape(-1, 3)
+    return a, b
+
+
+def segment_box_interval(a: np.ndarray, b: np.ndarray, box: np.ndarray) -> np.ndarray:
+    """The range of t where ``a + t (b - a)`` is in the (slightly widened) box.
+
+    This is the pre-filter: a segment whose range is empty cannot meet the
+    region. The box is widened by :data:`BOX_MARGIN_RELATIVE` so that
+    rounding can only make the range too long, never too short.
+
+    Parameters
+    ----------
+    a, b : (m, 3) float
+    box : (3, 2) float
+        ``[low, high]`` rows for x, y, z.
+
+    Returns
+    -------
+    (m, 2) float
+        ``[t_low, t_high]`` within ``[0, 1]``, NaN rows where the segment
+        misses the box.
+
+    Examples
+    --------
+    >>> box = np.array([[0.0, 1], [0, 1], [0, 1]])
+    >>> segment_box_interval(np.array([[-1.0, 0.5, 0.5]]), np.array([[3.0, 0.5, 0.5]]), box).round(6).tolist()
+    [[0.25, 0.5]]
+    """
+    scale = np.max(np.abs(box)) + np.max(np.abs(a), initial=0.0) + np.max(np.abs(b), initial=0.0)
+    margin = BOX_MARGIN_RELATIVE * (1.0 + scale)
+    low = box[:, 0] - margin
+    high = box[:, 1] + margin
+    d = b - a
+    t_lo = np.zeros(len(a))
+    t_hi = np.ones(len(a))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for axis in range(3):
+            da = d[:, axis]
+            moving = da != 0
+            t1 = (low[axis] - a[:, axis]) / np.where(moving, da, 1.0)
+            t2 = (high[axis] - a[:, axis]) / np.where(moving, da, 1.0)
+            enter = np.where(moving, np.minimum(t1, t2), -np.inf)
+            leave = np.where(moving, np.maximum(t1, t2), np.inf)
+            still_outside = ~moving & ((a[:, axis] < low[axis]) | (a[:, axis] > high[axis]))
+            t_lo = np.maximum(t_lo, enter)
+            t_hi = np.where(still_outside, -np.inf, np.minimum(t_hi, leave))
+    out = np.stack([t_lo, t_hi], axis=1)
+    out[t_lo > t_hi] = np.nan
+    return out
+
+
+_compiled: "weakref.WeakKeyDictionary[Implicit, ImplicitRegion]" = weakref.WeakKeyDictionary()
+
+
+def compile_region(shape: Implicit) -> ImplicitRegion:
+    """The compiled region of ``shape``, built once per shape object.
+
+    Raises
+    ------
+    ExpressionError
+        When an inequality cannot be read (a loaded scene's always can).
+    """
+    region = _compiled.get(shape)
+    if region is None:
+        region = ImplicitRegion(shape)
+        _compiled[shape] = region
+    return region
+
+
+def implicit_zone_status(
+    shape: Implicit, a: np.ndarray, b: np.ndarray, clearance: float = 0.0
+) -> np.ndarray:
+    """Status of each move against an implicit forbidden zone.
+
+    Parameters
+    ----------
+    shape : Implicit
+    a, b : (m, 3) float
+        The moves' end points in mm.
+    clearance : float
+        Not applied: an implicit zone's margin is written in its inequality
+        (see the module's contract).
+
+    Returns
+    -------
+    (m,) int8
+        FREE (0), BLOCKED (1) or UNDECIDED (2, counts as blocked).
+
+    Examples
+    --------
+    >>> tank = Implicit(("(x/300)^2 + (y/200)^2 + ((z-400)/100)^2 <= 1",),
+    ...                 np.array([[-300, 300], [-200, 200], [300, 500]]))
+    >>> a = np.array([[-1000.0, 0, 400], [-1000.0, 500, 400]])
+    >>> b = np.array([[1000.0, 0, 400], [1000.0, 500, 400]])
+    >>> implicit_zone_status(tank, a, b).tolist()
+    [1, 0]
+    """
+    return compile_region(shape).zone_status(a, b)
+
+
+def implicit_workspace_status(shape: Implicit, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Status of each move against an implicit workspace (BLOCKED: it leaves it).
+
+    Parameters
+    ----------
+    shape : Implicit
+    a, b : (m, 3) float
+
+    Returns
+    -------
+    (m,) int8
+
+    Examples
+    --------
+    >>> reach = Implicit(("x^2 + y^2 + z^2 <= 1000^2", "z >= -200"))
+    >>> a = np.array([[0.0, 0, 0], [0.0, 0, 0]])
+    >>> b = np.array([[900.0, 0, 0], [0.0, 0, -500]])
+    >>> implicit_workspace_status(reach, a, b).tolist()
+    [0, 1]
+    """
+    return compile_region(shape).workspace_status(a, b)
