@@ -1,0 +1,276 @@
+"""Per-segment verdicts of every zone kind, and the registry the graph uses.
+
+Contract: a zone test is ``fn(shape, a, b, clearance) -> (m,) int8`` over
+segments ``a``, ``b`` ``(m, 3) float`` mm, giving :data:`FREE` when the
+segment's distance to the zone is greater than ``clearance`` and
+:data:`BLOCKED` when it is not (touching blocks: zones are closed).
+:data:`UNDECIDED` is for solvers that can fail to decide (the interval solver
+of implicit zones); it counts as blocked. A workspace test is
+``fn(shape, a, b) -> (m,) int8`` with BLOCKED meaning "some point of the
+segment leaves the workspace".
+
+The closed-form tests here agree with :mod:`.segments` (``distance <=
+clearance``) but first settle most segments with cheaper exact tests: a
+bounding ball, and for boxes and cylinders the segment against the zone
+itself (then blocked) and against a superset of its offset (else free). Only
+what is left needs the exact distance.
+
+Other zone kinds join with one call of :func:`register_shape_tests`.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+
+from ..scene.model import Box, Capsule, Cylinder, Sphere
+from .segments import (
+    AxisFrame,
+    row_dot,
+    box_sq_distance,
+    cylinder_sq_distance,
+    point_segment_sq_distance,
+    segment_segment_sq_distance,
+)
+
+__all__ = [
+    "FREE",
+    "BLOCKED",
+    "UNDECIDED",
+    "ZONE_TESTS",
+    "WORKSPACE_TESTS",
+    "TEST_METHODS",
+    "register_shape_tests",
+    "zone_status",
+    "workspace_status",
+    "test_method",
+]
+
+FREE = np.int8(0)
+BLOCKED = np.int8(1)
+UNDECIDED = np.int8(2)
+
+
+def _codes(blocked: np.ndarray) -> np.ndarray:
+    return blocked.astype(np.int8)
+
+
+def sphere_status(sphere: Sphere, a: np.ndarray, b: np.ndarray, clearance: float) -> np.ndarray:
+    """BLOCKED where a segment comes within ``clearance`` of a ball."""
+    reach = sphere.radius + clearance
+    return _codes(point_segment_sq_distance(sphere.center, a, b) <= reach * reach)
+
+
+def capsule_status(capsule: Capsule, a: np.ndarray, b: np.ndarray, clearance: float) -> np.ndarray:
+    """BLOCKED where a segment comes within ``clearance`` of a capsule."""
+    reach = capsule.radius + clearance
+    axis_sq = segment_segment_sq_distance(a, b, capsule.start, capsule.end)
+    return _codes(axis_sq <= reach * reach)
+
+
+def _near_ball(a: np.ndarray, b: np.ndarray, center: np.ndarray, radius: float) -> np.ndarray:
+    """Indices of the segments that meet the ball ``(center, radius)``."""
+    return np.flatnonzero(point_segment_sq_distance(center, a, b) <= radius * radius)
+
+
+def _meets_aabb(pa: np.ndarray, d: np.ndarray, half: np.ndarray) -> np.ndarray:
+    """Slab test: does ``pa + t d``, t in [0, 1], meet the closed box ``|x_k| <= half_k``?"""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t1 = (-half - pa) / d
+        t2 = (half - pa) / d
+    parallel = d == 0
+    # Parallel to a slab: inside it for every t, or for none.
+    inside = np.abs(pa) <= half
+    t_in = np.where(parallel, np.where(inside, 0.0, np.inf), np.minimum(t1, t2))
+    t_out = np.where(parallel, np.where(inside, 1.0, -np.inf), np.maximum(t1, t2))
+    enter = np.maximum(t_in.max(axis=1), 0.0)
+    leave = np.minimum(t_out.min(axis=1), 1.0)
+    return enter <= leave
+
+
+def box_status(box: Box, a: np.ndarray, b: np.ndarray, clearance: float) -> np.ndarray:
+    """BLOCKED where a segment comes within ``clearance`` of an oriented box.
+
+    Meeting the box itself blocks; missing the box grown by ``clearance`` on
+    every side (a superset of the rounded offset) frees; the rest, near an
+    edge or a corner, is decided by the exact distance.
+    """
+    codes = np.zeros(len(a), dtype=np.int8)
+    near = _near_ball(a, b, box.center, float(np.linalg.norm(box.half_size)) + clearance)
+    if near.size == 0:
+        return codes
+    pa = (a[near] - box.center) @ box.rotation
+    d = (b[near] - box.center) @ box.rotation - pa
+    if clearance <= 0:
+        codes[near] = _meets_aabb(pa, d, box.half_size)
+        return codes
+    grown = _meets_aabb(pa, d, box.half_size + clearance)
+    inside = grown & _meets_aabb(pa, d, box.half_size)
+    codes[near[inside]] = BLOCKED
+    unsure = near[grown & ~inside]
+    if unsure.size:
+        sq = box_sq_distance(box, a[unsure], b[unsure])
+        codes[unsure] = sq <= clearance * clearance
+    return codes
+
+
+def _quadratic_interval(alpha, beta, gamma):
+    """``(lo, hi)`` where ``alpha t^2 + 2 beta t + gamma <= 0`` (alpha >= 0); empty when lo > hi.
+
+    Roots by the cancellation-free form ``q = -(beta + sign(beta) sqrt(disc))``,
+    ``t = q / alpha`` and ``gamma / q``, so a segment almost parallel to the
+    axis keeps its exact interval.
+    """
+    disc = beta * beta - alpha * gamma
+    root = np.sqrt(np.maximum(disc, 0.0))
+    q = -(beta + np.where(beta >= 0, root, -root))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r1 = np.where(alpha > 0, q / alpha, np.nan)
+        r2 = np.where(q != 0, gamma / q, r1)
+    lo = np.minimum(r1, r2)
+    hi = np.maximum(r1, r2)
+    quadratic = alpha > 0
+    # alpha == 0: the linear 2 beta t + gamma <= 0, or a constant sign when beta == 0 too.
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cut = -gamma / (2 * beta)
+    sides = [beta > 0, beta < 0, gamma <= 0]
+    lin_lo = np.select(sides, [-np.inf, cut, -np.inf], np.inf)
+    lin_hi = np.select(sides, [cut, np.inf, np.inf], -np.inf)
+    empty = quadratic & (disc < 0)
+    lo = np.where(quadratic, np.where(empty, np.inf, lo), lin_lo)
+    hi = np.where(quadratic, np.where(empty, -np.inf, hi), lin_hi)
+    return lo, hi
+
+
+def _linear_interval(start, slope, low, high):
+    """``(lo, hi)`` of t where ``low <= start + t slope <= high``; empty when lo > hi."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t1 = (low - start) / slope
+        t2 = (high - start) / slope
+    flat = slope == 0
+    inside = (start >= low) & (start <= high)
+    lo = np.where(flat, np.where(inside, -np.inf, np.inf), np.minimum(t1, t2))
+    hi = np.where(flat, np.where(inside, np.inf, -np.inf), np.maximum(t1, t2))
+    return lo, hi
+
+
+def _meets_tube(frame: AxisFrame, radius: float, low: float, high: float) -> np.ndarray:
+    """Does the segment meet ``{rho <= radius, low <= u <= high}`` (closed)?"""
+    alpha = row_dot(frame.dq, frame.dq)
+    beta = row_dot(frame.qa, frame.dq)
+    gamma = row_dot(frame.qa, frame.qa) - radius * radius
+    r_lo, r_hi = _quadratic_interval(alpha, beta, gamma)
+    u_lo, u_hi = _linear_interval(frame.ua, frame.du, low, high)
+    lo = np.maximum(np.maximum(r_lo, u_lo), 0.0)
+    hi = np.minimum(np.minimum(r_hi, u_hi), 1.0)
+    return lo <= hi
+
+
+def cylinder_status(cylinder: Cylinder, a: np.ndarray, b: np.ndarray, clearance: float) -> np.ndarray:
+    """BLOCKED where a segment comes within ``clearance`` of a capped cylinder.
+
+    The offset cylinder contains the cylinder widened by ``clearance`` and the
+    cylinder lengthened by ``clearance`` (either met: blocked) and lies in the
+    one both widened and lengthened (missed: free). What is left passes near a
+    rim and is decided by the exact distance.
+    """
+    codes = np.zeros(len(a), dtype=np.int8)
+    axis = cylinder.end - cylinder.start
+    length = float(np.linalg.norm(axis))
+    center = cylinder.start + 0.5 * axis
+    reach = float(np.hypot(0.5 * length + clearance, cylinder.radius + clearance))
+    near = _near_ball(a, b, center, reach)
+    if near.size == 0:
+        return codes
+    frame = AxisFrame(cylinder, a[near], b[near])
+    r, c = cylinder.radius, clearance
+    hull = _meets_tube(frame, r + c, -c, length + c)
+    if clearance <= 0:
+        codes[near] = hull
+        return codes
+    sure = hull & (_meets_tube(frame, r + c, 0.0, length) | _meets_tube(frame, r, -c, length + c))
+    codes[near[sure]] = BLOCKED
+    unsure = near[hull & ~sure]
+    if unsure.size:
+        sq = cylinder_sq_distance(cylinder, a[unsure], b[unsure])
+        codes[unsure] = sq <= c * c
+    return codes
+
+
+def inside_sphere_status(sphere: Sphere, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """BLOCKED where a segment leaves a ball: a ball is convex, so where an end does."""
+    r2 = sphere.radius * sphere.radius
+    da = a - sphere.center
+    db = b - sphere.center
+    return _codes((row_dot(da, da) > r2) | (row_dot(db, db) > r2))
+
+
+#: Shape type -> ``fn(shape, a, b, clearance) -> (m,) int8`` for zones.
+ZONE_TESTS: dict[type, Callable] = {
+    Sphere: sphere_status,
+    Capsule: capsule_status,
+    Box: box_status,
+    Cylinder: cylinder_status,
+}
+
+#: Shape type -> ``fn(shape, a, b) -> (m,) int8`` for the workspace.
+WORKSPACE_TESTS: dict[type, Callable] = {Sphere: inside_sphere_status}
+
+#: Shape type -> how its tests decide, as reported in the zone statistics.
+TEST_METHODS: dict[type, str] = {}
+
+
+def register_shape_tests(
+    shape_type: type,
+    zone: Callable | None = None,
+    workspace: Callable | None = None,
+    method: str = "closed form",
+) -> None:
+    """Make ``shape_type`` usable as a zone and/or a workspace.
+
+    Parameters
+    ----------
+    shape_type : type
+        The scene model's dataclass (e.g. ``Implicit``).
+    zone : callable, optional
+        ``fn(shape, a, b, clearance) -> (m,) int8``.
+    workspace : callable, optional
+        ``fn(shape, a, b) -> (m,) int8``, BLOCKED where the segment leaves it.
+    method : str
+        Shown in the zone statistics (``"closed form"``, ``"interval"``, ...).
+    """
+    if zone is not None:
+        ZONE_TESTS[shape_type] = zone
+    if workspace is not None:
+        WORKSPACE_TESTS[shape_type] = workspace
+    TEST_METHODS[shape_type] = method
+
+
+def test_method(shape) -> str:
+    """How the tests of ``shape``'s kind decide (default ``"closed form"``)."""
+    return TEST_METHODS.get(type(shape), "closed form")
+
+
+def _lookup(registry: dict, shape, role: str) -> Callable:
+    try:
+        return registry[type(shape)]
+    except KeyError:
+        raise TypeError(f"no {role} test registered for a {type(shape).__name__}") from None
+
+
+def zone_status(shape, a: np.ndarray, b: np.ndarray, clearance: float = 0.0) -> np.ndarray:
+    """Status codes ``(m,) int8`` of segments ``a``, ``b`` ``(m, 3)`` against a zone.
+
+    Examples
+    --------
+    >>> ball = Sphere(center=np.zeros(3), radius=100.0)
+    >>> zone_status(ball, np.array([[-200., 120, 0]]), np.array([[200., 120, 0]]), 20.0)
+    array([1], dtype=int8)
+    """
+    return _lookup(ZONE_TESTS, shape, "zone")(shape, a, b, clearance)
+
+
+def workspace_status(shape, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Status codes ``(m,) int8``: BLOCKED where a segment leaves the workspace ``shape``."""
+    return _lookup(WORKSPACE_TESTS, shape, "workspace")(shape, a, b)
