@@ -17,6 +17,7 @@ import numpy as np
 
 from ..geometry.frames import matrix_from_quaternion
 from .fields import Field, format_number
+from .implicit import parse_implicit
 from .model import Box, Capsule, Cylinder, Shape, Sphere
 
 __all__ = [
@@ -115,9 +116,11 @@ ZONE_KINDS: dict[str, ShapeParser] = {
     "box": parse_box,
     "cylinder": parse_cylinder,
     "capsule": parse_capsule,
+    "implicit": parse_implicit,
 }
 
 #: Workspace kinds: the key under ``workspace`` -> its parser.
 WORKSPACE_KINDS: dict[str, ShapeParser] = {
     "sphere": parse_sphere,
+    "implicit": parse_implicit,
 }
