@@ -1,0 +1,337 @@
+"""A picture of a plan: the cell in 3D and in two projections, as PNG bytes.
+
+Contract: :func:`plan_picture` draws, with matplotlib's Agg renderer and
+its default style (whatever the user's matplotlibrc says), a figure of fixed
+size and resolution: on the left a 3D view of the workspace (wireframe), the
+zones as their real shapes (sphere, oriented box, capped cylinder, capsule;
+an implicit zone as its bounding box, dashed), every point labelled, every
+reachable move as a faint line and the trajectory bold with its moves
+numbered; on the right the top (XY) and front (XZ) projections, as in Fig. 2
+of the paper, with arrows along the trajectory. The PNG carries no metadata
+(no software version, no date), so the same inputs give the same bytes with
+the same matplotlib and fonts.
+"""
+
+from __future__ import annotations
+
+import io
+
+import numpy as np
+
+from ..graph.model import Graph
+from ..plan import Plan
+from ..scene.model import Box, Capsule, Cylinder, Implicit, Scene, Sphere
+
+__all__ = ["plan_picture", "FIGURE_SIZE_IN", "DPI"]
+
+#: Figure size in inches and resolution: 1500 x 800 pixels.
+FIGURE_SIZE_IN = (15.0, 8.0)
+DPI = 100
+
+#: Polyline resolution of curved outlines (points per full circle).
+_CIRCLE_POINTS = 48
+_ZONE_COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:purple", "tab:brown", "tab:pink",
+                 "tab:olive", "tab:cyan")
+_TRAJECTORY_COLOUR = "crimson"
+_MOVE_COLOUR = "0.55"
+_WORKSPACE_COLOUR = "0.75"
+#: The two projections: (title, axes of the plane).
+_PROJECTIONS = (("top view (XY)", (0, 1)), ("front view (XZ)", (0, 2)))
+
+
+def plan_picture(scene: Scene, graph: Graph, plan: Plan) -> bytes:
+    """The PNG picture of ``plan`` in ``scene`` with the moves of ``graph``.
+
+    Parameters
+    ----------
+    scene : Scene
+        Workspace and zones to draw.
+    graph : Graph
+        Its points and reachable moves (``graph.arcs``).
+    plan : Plan
+        The trajectory (``plan.waypoints``); an empty path draws none.
+
+    Returns
+    -------
+    bytes
+        A PNG of ``FIGURE_SIZE_IN * DPI`` pixels.
+    """
+    import matplotlib.style
+
+    from matplotlib.figure import Figure
+
+    with matplotlib.style.context("default"):
+        figure = Figure(figsize=FIGURE_SIZE_IN, dpi=DPI)
+        grid = figure.add_gridspec(2, 2, width_ratios=(1.25, 1.0), left=0.0, right=0.97,
+                                   bottom=0.13, top=0.92, wspace=0.05, hspace=0.3)
+        view = figure.add_subplot(grid[:, 0], projection="3d")
+        _draw_3d(view, scene, graph, plan)
+        for row, (title, axes) in enumerate(_PROJECTIONS):
+            _draw_projection(figure.add_subplot(grid[row, 1]), title, axes, scene, graph, plan)
+        figure.suptitle(_title(scene, plan), fontsize=13)
+        handles = _legend_handles(scene)
+        figure.legend(handles=handles, loc="lower center", ncol=min(len(handles), 6), fontsize=9,
+                      frameon=False, bbox_to_anchor=(0.5, 0.0))
+        buffer = io.BytesIO()
+        figure.savefig(buffer, format="png", dpi=DPI, metadata={"Software": None})
+    return buffer.getvalue()
+
+
+def _title(scene: Scene, plan: Plan) -> str:
+    moves = max(len(plan.path) - 1, 0)
+    cost = "no trajectory" if plan.cost is None else f"cost {plan.cost:.1f}, {moves} moves"
+    return (f"{scene.name}: {plan.status}, {cost}   "
+            f"(graph: {plan.graph_points} points, {plan.graph_arcs} moves, "
+            f"density {plan.graph_density:.2f})")
+
+
+# -- outlines of shapes -------------------------------------------------------
+
+def _circle(center: np.ndarray, axis: np.ndarray, radius: float) -> np.ndarray:
+    """``(_CIRCLE_POINTS + 1, 3) float`` closed circle around ``axis``."""
+    u, v = _perpendicular_basis(axis)
+    t = np.linspace(0.0, 2.0 * np.pi, _CIRCLE_POINTS + 1)
+    return center + radius * (np.outer(np.cos(t), u) + np.outer(np.sin(t), v))
+
+
+def _perpendicular_basis(axis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    a = axis / np.linalg.norm(axis)
+    helper = np.array([1.0, 0.0, 0.0]) if abs(a[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    u = np.cross(a, helper)
+    u /= np.linalg.norm(u)
+    return u, np.cross(a, u)
+
+
+def _sphere_lines(center: np.ndarray, radius: float) -> list[np.ndarray]:
+    lines = []
+    for k in range(6):  # meridians
+        phi = np.pi * k / 6
+        lines.append(_circle(center, np.array([np.sin(phi), -np.cos(phi), 0.0]), radius))
+    for z in (-0.5, 0.0, 0.5):  # parallels
+        r = radius * np.sqrt(1 - z * z)
+        lines.append(_circle(center + np.array([0, 0, z * radius]), np.array([0, 0, 1.0]), r))
+    return lines
+
+
+def _box_corners(center: np.ndarray, half_size: np.ndarray, rotation: np.ndarray) -> np.ndarray:
+    signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float)
+    return center + (signs * half_size) @ rotation.T
+
+
+def _box_lines(center, half_size, rotation) -> list[np.ndarray]:
+    corners = _box_corners(center, half_size, rotation)
+    # corners k and k ^ bit differ in one coordinate's sign: those are the 12 edges
+    return [corners[[k, k ^ bit]] for k in range(8) for bit in (1, 2, 4) if k < k ^ bit]
+
+
+def _tube_lines(start, end, radius, hemispheres: bool) -> list[np.ndarray]:
+    axis = end - start
+    lines = [_circle(start, axis, radius), _circle(end, axis, radius)]
+    u, v = _perpendicular_basis(axis)
+    for k in range(8):
+        t = 2 * np.pi * k / 8
+        side = radius * (np.cos(t) * u + np.sin(t) * v)
+        lines.append(np.stack([start + side, end + side]))
+    if hemispheres:
+        a = axis / np.linalg.norm(axis)
+        half = np.linspace(0, np.pi, _CIRCLE_POINTS // 2 + 1)
+        for direction in (u, v):
+            for base, sign in ((start, -1.0), (end, 1.0)):
+                arc = base + radius * (np.outer(np.cos(half), direction) + sign * np.outer(np.sin(half), a))
+                lines.append(arc)
+    return lines
+
+
+def _shape_lines(shape) -> tuple[list[np.ndarray], str]:
+    """Polylines ``(k, 3) float`` outlining ``shape`` and their line style."""
+    if isinstance(shape, Sphere):
+        return _sphere_lines(np.asarray(shape.center, float), float(shape.radius)), "-"
+    if isinstance(shape, Box):
+        return _box_lines(np.asarray(shape.center, float), np.asarray(shape.half_size, float),
+                          np.asarray(shape.rotation, float)), "-"
+    if isinstance(shape, (Cylinder, Capsule)):
+        return _tube_lines(np.asarray(shape.start, float), np.asarray(shape.end, float),
+                           float(shape.radius), hemispheres=isinstance(shape, Capsule)), "-"
+    if isinstance(shape, Implicit) and shape.box is not None:
+        box = np.asarray(shape.box, float)
+        center, half = box.mean(axis=1), (box[:, 1] - box[:, 0]) / 2
+        return _box_lines(center, half, np.eye(3)), "--"
+    return [], "-"  # an implicit zone without a bounding box has no outline to draw
+
+
+def _shape_samples(shape) -> np.ndarray:
+    """``(m, 3) float`` points of ``shape`` whose projection's hull is the shape's shadow."""
+    if isinstance(shape, Sphere):
+        return _ball_samples(np.asarray(shape.center, float), float(shape.radius))
+    if isinstance(shape, Box):
+        return _box_corners(np.asarray(shape.center, float), np.asarray(shape.half_size, float),
+                            np.asarray(shape.rotation, float))
+    if isinstance(shape, Cylinder):
+        start, end = np.asarray(shape.start, float), np.asarray(shape.end, float)
+        return np.vstack([_circle(start, end - start, shape.radius), _circle(end, end - start, shape.radius)])
+    if isinstance(shape, Capsule):
+        return np.vstack([_ball_samples(np.asarray(c, float), float(shape.radius))
+                          for c in (shape.start, shape.end)])
+    if isinstance(shape, Implicit) and shape.box is not None:
+        box = np.asarray(shape.box, float)
+        return _box_corners(box.mean(axis=1), (box[:, 1] - box[:, 0]) / 2, np.eye(3))
+    return np.zeros((0, 3))
+
+
+def _ball_samples(center: np.ndarray, radius: float) -> np.ndarray:
+    # the shadow of a ball on a coordinate plane is a disc: its great circles suffice
+    return np.vstack([_circle(center, np.eye(3)[k], radius) for k in range(3)])
+
+
+def _hull_2d(points: np.ndarray) -> np.ndarray:
+    """``(h, 2) float`` convex hull (Andrew's monotone chain), counter-clockwise."""
+    pts = np.unique(np.round(points, 9), axis=0)
+    if len(pts) < 3:
+        return pts
+
+    def half(sequence):
+        chain: list[np.ndarray] = []
+        for p in sequence:
+            while len(chain) >= 2 and _cross(chain[-2], chain[-1], p) <= 0:
+                chain.pop()
+            chain.append(p)
+        return chain
+
+    lower, upper = half(pts), half(pts[::-1])
+    return np.array(lower[:-1] + upper[:-1])
+
+
+def _cross(o, a, b) -> float:
+    return float((a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]))
+
+
+# -- drawing --------------------------------------------------------------------
+
+def _move_segments(graph: Graph) -> np.ndarray:
+    """``(m, 2, 3) float``: each pair of points joined by a move (either direction) once."""
+    arcs = graph.arcs
+    either = np.triu(arcs | arcs.T, k=1)
+    i, j = np.nonzero(either)
+    return np.stack([graph.positions[i], graph.positions[j]], axis=1) if len(i) else np.zeros((0, 2, 3))
+
+
+def _trajectory(plan: Plan) -> np.ndarray:
+    return np.array([w.at for w in plan.waypoints], float).reshape(-1, 3)
+
+
+def _point_labels(plan: Plan, names) -> dict[str, str]:
+    """Point name -> label; visited points carry their visit numbers (0 is the start)."""
+    visits: dict[str, list[int]] = {}
+    for k, name in enumerate(plan.path):
+        visits.setdefault(name, []).append(k)
+    return {n: n + (f" [{','.join(map(str, visits[n]))}]" if n in visits else "") for n in names}
+
+
+def _bounds(scene: Scene, graph: Graph) -> tuple[np.ndarray, np.ndarray]:
+    samples = [_shape_samples(scene.workspace), graph.positions.reshape(-1, 3)]
+    samples += [_shape_samples(z.shape) for z in scene.zones]
+    everything = np.vstack([s for s in samples if len(s)] or [np.zeros((1, 3))])
+    low, high = everything.min(axis=0), everything.max(axis=0)
+    pad = 0.03 * float(np.max(high - low) or 1.0)
+    return low - pad, high + pad
+
+
+def _draw_3d(ax, scene: Scene, graph: Graph, plan: Plan) -> None:
+    from mpl_toolkits.mplot3d.art3d import Line3DCollection
+
+    lines, _ = _shape_lines(scene.workspace)
+    ax.add_collection3d(Line3DCollection(lines, colors=_WORKSPACE_COLOUR, linewidths=0.5))
+    for k, zone in enumerate(scene.zones):
+        lines, style = _shape_lines(zone.shape)
+        if lines:
+            ax.add_collection3d(Line3DCollection(lines, colors=_zone_colour(k), linewidths=1.0,
+                                                 linestyles=style))
+    moves = _move_segments(graph)
+    if len(moves):
+        ax.add_collection3d(Line3DCollection(moves, colors=_MOVE_COLOUR, linewidths=0.4, alpha=0.35))
+    positions = graph.positions.reshape(-1, 3)
+    ax.scatter(*positions.T, s=14, color="black", depthshade=False)
+    labels = _point_labels(plan, graph.names)
+    for name, p in zip(graph.names, positions):
+        ax.text(*p, "  " + labels[name], fontsize=7)
+    path = _trajectory(plan)
+    if len(path):
+        ax.plot(*path.T, color=_TRAJECTORY_COLOUR, linewidth=2.6)
+        ax.scatter(*path[0], s=70, color="limegreen", edgecolors="black", depthshade=False, zorder=5)
+        for k in range(1, len(path)):
+            middle = (path[k - 1] + path[k]) / 2
+            ax.text(*middle, str(k), color="white", fontsize=7, ha="center", va="center",
+                    bbox=dict(boxstyle="circle,pad=0.2", fc=_TRAJECTORY_COLOUR, ec="none"))
+    low, high = _bounds(scene, graph)
+    ax.set_xlim(low[0], high[0])
+    ax.set_ylim(low[1], high[1])
+    ax.set_zlim(low[2], high[2])
+    ax.set_box_aspect(tuple(high - low))
+    ax.view_init(elev=22, azim=-58)
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
+    ax.set_zlabel("z (mm)")
+    ax.tick_params(labelsize=7)
+
+
+def _draw_projection(ax, title: str, axes: tuple[int, int], scene: Scene, graph: Graph,
+                     plan: Plan) -> None:
+    from matplotlib.collections import LineCollection
+    from matplotlib.patches import Polygon
+
+    a, b = axes
+    workspace = _shape_samples(scene.workspace)
+    if len(workspace):
+        ax.add_patch(Polygon(_hull_2d(workspace[:, [a, b]]), closed=True, fill=False,
+                             ec=_WORKSPACE_COLOUR, lw=0.8))
+    for k, zone in enumerate(scene.zones):
+        samples = _shape_samples(zone.shape)
+        if len(samples):
+            style = "--" if isinstance(zone.shape, Implicit) else "-"
+            ax.add_patch(Polygon(_hull_2d(samples[:, [a, b]]), closed=True, fc=_zone_colour(k),
+                                 alpha=0.3, ec=_zone_colour(k), lw=1.0, ls=style))
+    moves = _move_segments(graph)
+    if len(moves):
+        ax.add_collection(LineCollection(moves[:, :, [a, b]], colors=_MOVE_COLOUR, linewidths=0.4,
+                                         alpha=0.35))
+    positions = graph.positions.reshape(-1, 3)
+    ax.scatter(positions[:, a], positions[:, b], s=10, color="black", zorder=3)
+    for name, p in zip(graph.names, positions):
+        ax.annotate(name, (p[a], p[b]), xytext=(3, 3), textcoords="offset points", fontsize=6)
+    path = _trajectory(plan)
+    for k in range(1, len(path)):
+        start, end = path[k - 1][[a, b]], path[k][[a, b]]
+        ax.annotate("", xy=end, xytext=start, zorder=4,
+                    arrowprops=dict(arrowstyle="-|>", color=_TRAJECTORY_COLOUR, lw=1.8,
+                                    shrinkA=2, shrinkB=2, mutation_scale=10))
+    if len(path):
+        ax.scatter([path[0][a]], [path[0][b]], s=45, color="limegreen", edgecolors="black", zorder=5)
+    low, high = _bounds(scene, graph)
+    ax.set_xlim(low[a], high[a])
+    ax.set_ylim(low[b], high[b])
+    ax.set_aspect("equal")
+    names = "xyz"
+    ax.set_xlabel(f"{names[a]} (mm)", fontsize=8)
+    ax.set_ylabel(f"{names[b]} (mm)", fontsize=8)
+    ax.set_title(title, fontsize=10)
+    ax.tick_params(labelsize=7)
+    ax.grid(True, lw=0.3, alpha=0.5)
+
+
+def _zone_colour(k: int) -> str:
+    return _ZONE_COLOURS[k % len(_ZONE_COLOURS)]
+
+
+def _legend_handles(scene: Scene) -> list:
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    handles = [Patch(fc="none", ec=_WORKSPACE_COLOUR, label="workspace")]
+    for k, zone in enumerate(scene.zones):
+        kind = type(zone.shape).__name__.lower()
+        handles.append(Patch(fc=_zone_colour(k), alpha=0.5, ec=_zone_colour(k),
+                             label=f"{zone.name} ({kind})", ls="--" if kind == "implicit" else "-"))
+    handles.append(Line2D([], [], color=_MOVE_COLOUR, lw=0.8, label="reachable move"))
+    handles.append(Line2D([], [], color=_TRAJECTORY_COLOUR, lw=2.6, label="trajectory (moves numbered)"))
+    handles.append(Line2D([], [], marker="o", ls="none", mfc="limegreen", mec="black", label="start"))
+    return handles
