@@ -15,16 +15,19 @@ bounding ball, and for boxes and cylinders the segment against the zone
 itself (then blocked) and against a superset of its offset (else free). Only
 what is left needs the exact distance.
 
-Other zone kinds join with one call of :func:`register_shape_tests`.
+Other zone kinds join with one call of :func:`register_shape_tests`, or one
+registry entry ``"module:function"`` that is imported on first use (so that a
+scene without implicit zones never loads the interval solver).
 """
 
 from __future__ import annotations
 
+from importlib import import_module
 from typing import Callable
 
 import numpy as np
 
-from ..scene.model import Box, Capsule, Cylinder, Sphere
+from ..scene.model import Box, Capsule, Cylinder, Implicit, Sphere
 from .segments import (
     AxisFrame,
     row_dot,
@@ -42,6 +45,8 @@ __all__ = [
     "WORKSPACE_TESTS",
     "TEST_METHODS",
     "register_shape_tests",
+    "get_zone_test",
+    "get_workspace_test",
     "zone_status",
     "workspace_status",
     "test_method",
@@ -206,19 +211,25 @@ def inside_sphere_status(sphere: Sphere, a: np.ndarray, b: np.ndarray) -> np.nda
     return _codes((row_dot(da, da) > r2) | (row_dot(db, db) > r2))
 
 
-#: Shape type -> ``fn(shape, a, b, clearance) -> (m,) int8`` for zones.
-ZONE_TESTS: dict[type, Callable] = {
+#: Shape type -> ``fn(shape, a, b, clearance) -> (m,) int8`` for zones, or
+#: the ``"module:function"`` of one.
+ZONE_TESTS: dict[type, Callable | str] = {
     Sphere: sphere_status,
     Capsule: capsule_status,
     Box: box_status,
     Cylinder: cylinder_status,
+    Implicit: "robtest.geometry.implicit:implicit_zone_status",
 }
 
-#: Shape type -> ``fn(shape, a, b) -> (m,) int8`` for the workspace.
-WORKSPACE_TESTS: dict[type, Callable] = {Sphere: inside_sphere_status}
+#: Shape type -> ``fn(shape, a, b) -> (m,) int8`` for the workspace, or the
+#: ``"module:function"`` of one.
+WORKSPACE_TESTS: dict[type, Callable | str] = {
+    Sphere: inside_sphere_status,
+    Implicit: "robtest.geometry.implicit:implicit_workspace_status",
+}
 
 #: Shape type -> how its tests decide, as reported in the zone statistics.
-TEST_METHODS: dict[type, str] = {}
+TEST_METHODS: dict[type, str] = {Implicit: "interval"}
 
 
 def register_shape_tests(
@@ -254,9 +265,29 @@ def test_method(shape) -> str:
 
 def _lookup(registry: dict, shape, role: str) -> Callable:
     try:
-        return registry[type(shape)]
+        fn = registry[type(shape)]
     except KeyError:
         raise TypeError(f"no {role} test registered for a {type(shape).__name__}") from None
+    if isinstance(fn, str):
+        module, _, name = fn.partition(":")
+        fn = registry[type(shape)] = getattr(import_module(module), name)
+    return fn
+
+
+def get_zone_test(shape) -> Callable:
+    """The registered ``fn(shape, a, b, clearance) -> (m,) int8`` for ``shape``'s kind.
+
+    Raises
+    ------
+    TypeError
+        No test is registered for that kind.
+    """
+    return _lookup(ZONE_TESTS, shape, "zone")
+
+
+def get_workspace_test(shape) -> Callable:
+    """The registered ``fn(shape, a, b) -> (m,) int8`` for a workspace of ``shape``'s kind."""
+    return _lookup(WORKSPACE_TESTS, shape, "workspace")
 
 
 def zone_status(shape, a: np.ndarray, b: np.ndarray, clearance: float = 0.0) -> np.ndarray:
@@ -268,9 +299,9 @@ def zone_status(shape, a: np.ndarray, b: np.ndarray, clearance: float = 0.0) -> 
     >>> zone_status(ball, np.array([[-200., 120, 0]]), np.array([[200., 120, 0]]), 20.0)
     array([1], dtype=int8)
     """
-    return _lookup(ZONE_TESTS, shape, "zone")(shape, a, b, clearance)
+    return get_zone_test(shape)(shape, a, b, clearance)
 
 
 def workspace_status(shape, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Status codes ``(m,) int8``: BLOCKED where a segment leaves the workspace ``shape``."""
-    return _lookup(WORKSPACE_TESTS, shape, "workspace")(shape, a, b)
+    return get_workspace_test(shape)(shape, a, b)

@@ -1,0 +1,164 @@
+"""Building the reachability graph of a scene (the paper's CCBG), in blocks.
+
+Contract: the move i -> j is an arc when its segment stays in the workspace,
+is farther than ``scene.clearance`` from every zone, and ``scene.cost[i, j]``
+is a number. Geometry is symmetric, so each unordered pair is tested once and
+mirrored; only the cost can make i -> j an arc and j -> i not.
+``blocked_by`` names the first blocker in the order workspace, zones in scene
+order, ``cost``; the diagonal is blocked by ``cost`` (no move to itself).
+
+Pairs are processed in blocks of about ``block_pairs`` segments, so memory
+grows with n^2 (the result) but not with n^2 x zones.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterator
+
+import numpy as np
+
+from ..geometry.status import FREE, get_workspace_test, get_zone_test, test_method
+from ..scene.model import Scene
+from .model import Graph, ZoneStats
+
+__all__ = ["build_graph", "pair_blocks", "DEFAULT_BLOCK_PAIRS"]
+
+#: Segments per block: large enough for numpy to run at full speed, small
+#: enough that a block's temporaries stay within some tens of MB.
+DEFAULT_BLOCK_PAIRS = 200_000
+
+
+def pair_blocks(n: int, block_pairs: int = DEFAULT_BLOCK_PAIRS) -> Iterator[tuple[np.ndarray, np.ndarray]]:
+    """Unordered pairs ``i < j`` of ``n`` points in blocks of whole rows.
+
+    Yields
+    ------
+    (i, j) : two (k,) int arrays
+        Each block holds the pairs of consecutive rows ``i`` (with every
+        ``j > i``), about ``block_pairs`` of them (at least one row).
+
+    Examples
+    --------
+    >>> [(i.tolist(), j.tolist()) for i, j in pair_blocks(3)]
+    [([0, 0, 1], [1, 2, 2])]
+    """
+    row = 0
+    while row < n - 1:
+        end = row
+        count = 0
+        while end < n - 1 and (count == 0 or count + (n - 1 - end) <= block_pairs):
+            count += n - 1 - end
+            end += 1
+        rows = np.arange(row, end)
+        lengths = n - 1 - rows
+        i = np.repeat(rows, lengths)
+        # j runs from i + 1 to n - 1 within each row.
+        starts = np.cumsum(lengths) - lengths
+        j = np.arange(count) - np.repeat(starts, lengths) + i + 1
+        yield i, j
+        row = end
+
+
+class _Tally:
+    """Counts and time of one blocker, summed over the blocks."""
+
+    def __init__(self, name: str, method: str):
+        self.name = name
+        self.method = method
+        self.counts = np.zeros(3, dtype=np.int64)
+        self.time_s = 0.0
+
+    def add(self, codes: np.ndarray, seconds: float) -> None:
+        # Counts indexed by status code: FREE, BLOCKED, UNDECIDED.
+        self.counts += np.bincount(codes, minlength=3)[:3]
+        self.time_s += seconds
+
+    def stats(self) -> ZoneStats:
+        free, blocked, undecided = (int(c) for c in self.counts)
+        return ZoneStats(self.name, free, blocked, undecided, self.time_s, self.method)
+
+
+def build_graph(
+    scene: Scene,
+    block_pairs: int = DEFAULT_BLOCK_PAIRS,
+    skip_blocked: bool = True,
+) -> Graph:
+    """The reachability graph of ``scene``.
+
+    Parameters
+    ----------
+    scene : Scene
+    block_pairs : int
+        Segments tested per block (memory bound, not a result).
+    skip_blocked : bool
+        Test a segment against a zone only while no earlier blocker has
+        ruled it out (the default, faster); with False every segment is
+        tested against every zone (the zone statistics then count all).
+
+    Returns
+    -------
+    Graph
+        ``zone_stats`` has the workspace then each zone: free, blocked and
+        undecided counts of the unordered segments it was tested on, and the
+        time spent in its test.
+
+    Examples
+    --------
+    >>> from robtest.scene.model import Cylinder, Point, Scene, Sphere, Zone
+    >>> pts = tuple(Point(n, np.array(p, float)) for n, p in
+    ...             [("a", (-300, 0, 100)), ("b", (300, 0, 100)), ("c", (300, 300, 100))])
+    >>> cost = np.array([[np.nan, 600, 670.8], [600, np.nan, 300], [670.8, 300, np.nan]])
+    >>> scene = Scene("doc", Sphere(np.zeros(3), 1000.0),
+    ...               (Zone("robot", Cylinder(np.array([0, 0, -500.]), np.array([0, 0, 500.]), 100.0)),),
+    ...               0.0, pts, cost)
+    >>> g = build_graph(scene)
+    >>> g.n_arcs, g.blockers[g.blocked_by[0, 1]]
+    (4, 'robot')
+    """
+    n = len(scene.points)
+    positions = scene.positions.astype(float)
+    blockers = ("workspace",) + tuple(z.name for z in scene.zones) + ("cost",)
+    cost_code = len(blockers) - 1
+    tests = [(get_workspace_test(scene.workspace), scene.workspace, None)]
+    tests += [(get_zone_test(z.shape), z.shape, scene.clearance) for z in scene.zones]
+    tallies = [_Tally("workspace", test_method(scene.workspace))]
+    tallies += [_Tally(z.name, test_method(z.shape)) for z in scene.zones]
+
+    blocked_by = np.full((n, n), -1, dtype=np.int32)
+    for i, j in pair_blocks(n, block_pairs):
+        a = positions[i]
+        b = positions[j]
+        first = np.full(len(i), -1, dtype=np.int32)
+        alive = np.arange(len(i))
+        for code, ((fn, shape, clearance), tally) in enumerate(zip(tests, tallies)):
+            rows = alive if skip_blocked else slice(None)
+            t0 = time.perf_counter()
+            status = fn(shape, a[rows], b[rows]) if clearance is None else fn(shape, a[rows], b[rows], clearance)
+            tally.add(status, time.perf_counter() - t0)
+            hit = np.flatnonzero(status != FREE)
+            if skip_blocked:
+                first[alive[hit]] = code
+                alive = alive[status == FREE]
+                if alive.size == 0:
+                    break
+            else:
+                newly = hit[first[hit] < 0]
+                first[newly] = code
+        blocked_by[i, j] = first
+        blocked_by[j, i] = first
+
+    cost = np.asarray(scene.cost, dtype=float)
+    no_cost = (blocked_by < 0) & np.isnan(cost)
+    blocked_by[no_cost] = cost_code
+    np.fill_diagonal(blocked_by, cost_code)
+    arc_cost = np.where(blocked_by < 0, cost, np.nan)
+    return Graph(
+        names=scene.names,
+        positions=positions,
+        cost=arc_cost,
+        blocked_by=blocked_by,
+        blockers=blockers,
+        zone_stats=tuple(t.stats() for t in tallies),
+    )
+
