@@ -39,22 +39,19 @@ import numpy as np
 
 from ..scene.model import Implicit
 from .expr import Inequality, parse_inequality
+from .status import BLOCKED, FREE, UNDECIDED
 
 __all__ = [
-    "FREE",
-    "BLOCKED",
-    "UNDECIDED",
     "RefutationLimits",
     "DEFAULT_LIMITS",
     "ImplicitRegion",
     "compile_region",
     "implicit_zone_status",
     "implicit_workspace_status",
+    "implicit_point_distance",
     "segment_box_interval",
     "BOX_MARGIN_RELATIVE",
 ]
-
-FREE, BLOCKED, UNDECIDED = 0, 1, 2
 
 #: The box pre-filter clips segments to the box widened by this fraction of
 #: the coordinates' magnitude (plus as many mm), far above float rounding.
@@ -440,3 +437,31 @@ def implicit_workspace_status(shape: Implicit, a: np.ndarray, b: np.ndarray) -> 
     [0, 1]
     """
     return compile_region(shape).workspace_status(a, b)
+
+
+def implicit_point_distance(points: np.ndarray, shape: Implicit) -> np.ndarray:
+    """0 for points in the closed region (or not proved outside it), inf for the others.
+
+    The distance to an implicit region has no closed form; this is what the
+    scene's placement checks need: a point inside a zone, or outside the
+    workspace. A point the solver cannot place (on the boundary) counts as
+    in the region, where the closure puts it.
+
+    Parameters
+    ----------
+    points : (n, 3) float
+    shape : Implicit
+
+    Returns
+    -------
+    (n,) float
+
+    Examples
+    --------
+    >>> ball = Implicit(("x^2 + y^2 + z^2 <= 100^2",))
+    >>> implicit_point_distance(np.array([[0.0, 0, 50], [0.0, 0, 150]]), ball).tolist()
+    [0.0, inf]
+    """
+    p = np.asarray(points, dtype=float).reshape(-1, 3)
+    status = compile_region(shape).zone_status(p, p)
+    return np.where(status == FREE, np.inf, 0.0)
