@@ -1,0 +1,415 @@
+"""Judge an execution: the observed trace against the timed ideal trajectory.
+
+Contract:
+
+- **Deviation** of a sample: its distance to the ideal path, a polyline
+  (:func:`.deviation.polyline_distance`: to the nearest point of a segment,
+  not to the nearest ideal sample). Samples between the times point k-1 and
+  point k were reached belong to move k and are measured against its
+  segment; between two reached points with unreached ones in between, against
+  the segments of all the moves in between (the nearest one takes the
+  sample); before the first reached point, the moves up to it; after the
+  last, the moves after it. Per move and overall: max, mean and 95th
+  percentile (linear interpolation).
+- **Reaching a point**: the points are looked for in the plan's order, each
+  after the time the previous one was reached (or, for a point never
+  reached, after the last one that was). A point is reached when the trace
+  comes within ``reach_radius_mm`` of it. Its closest approach is the
+  nearest sample before the trace goes more than twice that radius away; its
+  time is that of the first sample within :data:`ARRIVAL_TOLERANCE` x
+  ``max_deviation_mm`` of the closest approach (a robot that stops, or
+  overshoots and comes back, has reached the point the first time), refined
+  between that sample and its neighbours. Its delay is observed minus ideal
+  time.
+- **Time origin**: ``align="start"``: the log's first sample is the
+  program's start (what ``robtest simulate`` writes); ``align="departure"``:
+  the moment the trace first gets ``reach_radius_mm`` from the first point is
+  the ideal moment of that (for logs that start before the program; a
+  ``lag`` before the start is then invisible).
+- **Verdicts**: a point passes when reached, its closest approach is within
+  ``max_deviation_mm`` and ``|delay| <= max_delay_s`` (early is as wrong as
+  late). Move k (from point k-1 to point k, k >= 1) passes when every sample
+  counted to it is within ``max_deviation_mm`` and point k passes (move 1
+  also needs point 0). The execution passes when every move does.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..plan import Plan
+from ..scene.model import CheckSpec
+from .deviation import polyline_distance
+from .motion import IdealTrajectory, ideal_trajectory
+from .trace import Trace
+
+__all__ = [
+    "DEFAULT_MAX_DEVIATION_MM",
+    "DEFAULT_MAX_DELAY_S",
+    "REACH_RADIUS_FACTOR",
+    "ARRIVAL_TOLERANCE",
+    "ALIGNMENTS",
+    "Thresholds",
+    "thresholds_for",
+    "PointVerdict",
+    "MoveVerdict",
+    "CheckReport",
+    "check_execution",
+    "compare_trace",
+]
+
+#: Position threshold when neither the command line nor the scene gives one, mm.
+DEFAULT_MAX_DEVIATION_MM = 1.0
+#: Time threshold when neither the command line nor the scene gives one, s.
+DEFAULT_MAX_DELAY_S = 0.1
+#: Default reach radius, in position thresholds: a point the trace never comes
+#: this close to was skipped, not merely missed by a little.
+REACH_RADIUS_FACTOR = 10.0
+#: A point is reached at the first sample this close (in position thresholds)
+#: to its closest approach: small enough to keep the time to a few ms at a
+#: stop, large enough for the jitter of a robot standing still.
+ARRIVAL_TOLERANCE = 0.05
+ALIGNMENTS = ("start", "departure")
+
+
+@dataclass(frozen=True)
+class Thresholds:
+    """What an execution is judged against: mm, s, mm."""
+
+    max_deviation_mm: float
+    max_delay_s: float
+    reach_radius_mm: float
+
+
+def thresholds_for(check: CheckSpec | None = None, max_deviation_mm: float | None = None,
+                   max_delay_s: float | None = None,
+                   reach_radius_mm: float | None = None) -> Thresholds:
+    """Thresholds from the command line, else the scene's ``check``, else the defaults.
+
+    The reach radius defaults to :data:`REACH_RADIUS_FACTOR` times the
+    position threshold.
+
+    Examples
+    --------
+    >>> thresholds_for(CheckSpec(max_deviation_mm=2.0), max_delay_s=0.5)
+    Thresholds(max_deviation_mm=2.0, max_delay_s=0.5, reach_radius_mm=20.0)
+    """
+    check = check or CheckSpec()
+
+    def pick(given, from_scene, default):
+        return float(given if given is not None else from_scene if from_scene is not None
+                     else default)
+
+    deviation = pick(max_deviation_mm, check.max_deviation_mm, DEFAULT_MAX_DEVIATION_MM)
+    delay = pick(max_delay_s, check.max_delay_s, DEFAULT_MAX_DELAY_S)
+    reach = pick(reach_radius_mm, None, REACH_RADIUS_FACTOR * deviation)
+    return Thresholds(deviation, delay, reach)
+
+
+@dataclass(frozen=True)
+class PointVerdict:
+    """How one point of the path was reached.
+
+    ``index`` is its place in the path (0 = start); ``observed_s`` and
+    ``delay_s`` are None when it was never reached; ``closest_mm`` is the
+    closest approach of a sample (searched after the previous point's time).
+    """
+
+    index: int
+    name: str
+    ideal_s: float
+    observed_s: float | None
+    delay_s: float | None
+    closest_mm: float
+    reached: bool
+    position_ok: bool
+    time_ok: bool
+
+    @property
+    def passed(self) -> bool:
+        return self.reached and self.position_ok and self.time_ok
+
+    def problems(self, thresholds: Thresholds) -> list[str]:
+        """One sentence per failed check."""
+        if not self.reached:
+            return [f"point {self.name} never reached: the closest sample is "
+                    f"{self.closest_mm:.3f} mm away (reach radius "
+                    f"{thresholds.reach_radius_mm:g} mm)"]
+        out = []
+        if not self.position_ok:
+            out.append(f"point {self.name} missed by {self.closest_mm:.3f} mm "
+                       f"(max {thresholds.max_deviation_mm:g} mm)")
+        if not self.time_ok:
+            word = "late" if self.delay_s > 0 else "early"
+            out.append(f"point {self.name} reached {abs(self.delay_s):.3f} s {word} at "
+                       f"{self.observed_s:.3f} s instead of {self.ideal_s:.3f} s "
+                       f"(max {thresholds.max_delay_s:g} s)")
+        return out
+
+
+@dataclass(frozen=True)
+class MoveVerdict:
+    """Move ``index`` (>= 1) from point ``index - 1`` to point ``index``.
+
+    ``max_mm``, ``mean_mm``, ``p95_mm`` are None when no sample counts to it;
+    ``worst_s`` is the time of its worst sample.
+    """
+
+    index: int
+    start: str
+    end: str
+    ideal_s: float
+    samples: int
+    max_mm: float | None
+    mean_mm: float | None
+    p95_mm: float | None
+    worst_s: float | None
+    position_ok: bool
+    points: tuple[PointVerdict, ...]
+
+    @property
+    def passed(self) -> bool:
+        return self.position_ok and all(p.passed for p in self.points)
+
+    def problems(self, thresholds: Thresholds) -> list[str]:
+        """One sentence per failed check."""
+        out = []
+        if not self.position_ok:
+            out.append(f"deviation {self.max_mm:.3f} mm at {self.worst_s:.3f} s "
+                       f"(max {thresholds.max_deviation_mm:g} mm)")
+        for point in self.points:
+            out.extend(point.problems(thresholds))
+        return out
+
+
+@dataclass(frozen=True, eq=False)
+class CheckReport:
+    """The whole judgement of one execution.
+
+    ``times_s`` ``(k,) float`` (aligned to the ideal time), ``deviation_mm``
+    ``(k,) float`` and ``move`` ``(k,) int`` (1-based) are per sample, for
+    plots; ``time_shift_s`` is what was subtracted from the log's times.
+    """
+
+    scene: str
+    source: str
+    thresholds: Thresholds
+    align: str
+    time_shift_s: float
+    points: tuple[PointVerdict, ...]
+    moves: tuple[MoveVerdict, ...]
+    times_s: np.ndarray
+    positions_mm: np.ndarray
+    deviation_mm: np.ndarray
+    move: np.ndarray
+    warnings: tuple[str, ...] = ()
+
+    @property
+    def passed(self) -> bool:
+        return all(m.passed for m in self.moves)
+
+    @property
+    def failed_moves(self) -> tuple[MoveVerdict, ...]:
+        return tuple(m for m in self.moves if not m.passed)
+
+    @property
+    def max_mm(self) -> float:
+        return float(self.deviation_mm.max())
+
+    @property
+    def mean_mm(self) -> float:
+        return float(self.deviation_mm.mean())
+
+    @property
+    def p95_mm(self) -> float:
+        return float(np.percentile(self.deviation_mm, 95))
+
+    def to_dict(self) -> dict:
+        """The ``--json`` report: thresholds, overall figures, every point and move."""
+        r = _round
+        th = self.thresholds
+        return {
+            "robtest": 1,
+            "scene": self.scene,
+            "log": self.source,
+            "passed": self.passed,
+            "thresholds": {"max_deviation_mm": r(th.max_deviation_mm),
+                           "max_delay_s": r(th.max_delay_s),
+                           "reach_radius_mm": r(th.reach_radius_mm)},
+            "align": self.align,
+            "time_shift_s": r(self.time_shift_s),
+            "samples": int(len(self.times_s)),
+            "deviation_mm": {"max": r(self.max_mm), "mean": r(self.mean_mm),
+                             "p95": r(self.p95_mm)},
+            "points": [
+                {"index": p.index, "name": p.name, "passed": p.passed, "reached": p.reached,
+                 "ideal_s": r(p.ideal_s), "observed_s": r(p.observed_s),
+                 "delay_s": r(p.delay_s), "closest_mm": r(p.closest_mm)}
+                for p in self.points
+            ],
+            "moves": [
+                {"index": m.index, "from": m.start, "to": m.end, "passed": m.passed,
+                 "samples": m.samples, "max_mm": r(m.max_mm), "mean_mm": r(m.mean_mm),
+                 "p95_mm": r(m.p95_mm), "problems": m.problems(th)}
+                for m in self.moves
+            ],
+            "warnings": list(self.warnings),
+        }
+
+
+def _round(value, digits: int = 6):
+    return None if value is None else round(float(value), digits)
+
+
+def check_execution(plan: Plan, trace: Trace, thresholds: Thresholds | None = None,
+                    align: str = "start") -> CheckReport:
+    """Judge ``trace`` against ``plan``; thresholds default to :func:`thresholds_for` the plan.
+
+    Raises
+    ------
+    PlanFileError
+        The plan has no move, or a speed that cannot be timed.
+    """
+    thresholds = thresholds or thresholds_for(plan.check)
+    report = compare_trace(ideal_trajectory(plan), trace, thresholds, align)
+    return replace(report, scene=plan.scene)
+
+
+def compare_trace(ideal: IdealTrajectory, trace: Trace, thresholds: Thresholds,
+                  align: str = "start") -> CheckReport:
+    """Judge ``trace`` against ``ideal`` (see the module docstring).
+
+    Parameters
+    ----------
+    ideal : IdealTrajectory
+        At least two points.
+    trace : Trace
+    thresholds : Thresholds
+    align : {"start", "departure"}
+
+    Returns
+    -------
+    CheckReport
+    """
+    if align not in ALIGNMENTS:
+        raise ValueError(f"align must be one of {ALIGNMENTS}, got {align!r}")
+    positions = trace.positions_mm
+    shift = float(trace.times_s[0])
+    if align == "departure":
+        shift = _departure_shift(ideal, trace, thresholds.reach_radius_mm)
+    times = trace.times_s - shift
+
+    points = _reach_points(ideal, times, positions, thresholds)
+    deviation, move = _deviation_by_move(ideal, times, positions, points)
+    moves = []
+    for k in range(1, len(ideal.points)):
+        mine = move == k
+        values = deviation[mine]
+        if values.size:
+            worst = int(np.argmax(values))
+            stats = (float(values.max()), float(values.mean()),
+                     float(np.percentile(values, 95)), float(times[mine][worst]))
+        else:
+            stats = (None, None, None, None)
+        moves.append(MoveVerdict(
+            index=k, start=ideal.names[k - 1], end=ideal.names[k],
+            ideal_s=float(ideal.arrival_s[k] - ideal.arrival_s[k - 1]),
+            samples=int(values.size), max_mm=stats[0], mean_mm=stats[1], p95_mm=stats[2],
+            worst_s=stats[3],
+            position_ok=not values.size or stats[0] <= thresholds.max_deviation_mm,
+            points=(points[0], points[1]) if k == 1 else (points[k],),
+        ))
+    return CheckReport(
+        scene="", source=trace.source, thresholds=thresholds, align=align,
+        time_shift_s=shift, points=tuple(points), moves=tuple(moves), times_s=times,
+        positions_mm=positions, deviation_mm=deviation, move=move,
+        warnings=trace.warnings,
+    )
+
+
+def _deviation_by_move(ideal: IdealTrajectory, times: np.ndarray, positions: np.ndarray,
+                       points: list[PointVerdict]) -> tuple[np.ndarray, np.ndarray]:
+    """Each sample's deviation and its move (1-based), by the windows of reached points."""
+    last = len(ideal.points) - 1
+    reached = [p for p in points if p.reached]
+    # Window edges: (time it opens, first move, last move) for each stretch of the log.
+    edges = [(-math.inf, 1, max(1, reached[0].index) if reached else last)]
+    for before, after in zip(reached, reached[1:] + [None]):
+        first = min(before.index + 1, last)
+        final = after.index if after is not None else last
+        edges.append((before.observed_s, first, max(first, final)))
+    deviation = np.empty(len(times))
+    move = np.empty(len(times), dtype=int)
+    opens = np.array([e[0] for e in edges])
+    window = np.searchsorted(opens, times, side="right") - 1
+    for w, (_, first, final) in enumerate(edges):
+        mine = window == w
+        if mine.any():
+            d, segment = polyline_distance(positions[mine], ideal.points[first - 1:final + 1])
+            deviation[mine] = d
+            move[mine] = first + segment
+    return deviation, move
+
+
+def _departure_shift(ideal: IdealTrajectory, trace: Trace, radius_mm: float) -> float:
+    """The log time minus the ideal time of first getting ``radius_mm`` from the start."""
+    ideal_s = ideal.departure_s(radius_mm)
+    away = np.flatnonzero(np.linalg.norm(trace.positions_mm - ideal.points[0], axis=1)
+                          > radius_mm)
+    if not math.isfinite(ideal_s) or away.size == 0:
+        return float(trace.times_s[0])  # nothing to align on: fall back to the log's start
+    return float(trace.times_s[away[0]] - ideal_s)
+
+
+def _reach_points(ideal: IdealTrajectory, times: np.ndarray, positions: np.ndarray,
+                  thresholds: Thresholds) -> list[PointVerdict]:
+    radius = thresholds.reach_radius_mm
+    cursor = 0
+    verdicts = []
+    for k, (name, point) in enumerate(zip(ideal.names, ideal.points)):
+        distance = np.linalg.norm(positions[cursor:] - point, axis=1)
+        inside = np.flatnonzero(distance <= radius)
+        ideal_s = float(ideal.arrival_s[k])
+        if inside.size == 0:
+            closest = float(distance.min()) if distance.size else math.inf
+            verdicts.append(PointVerdict(k, name, ideal_s, None, None, closest,
+                                         reached=False, position_ok=False, time_ok=False))
+            continue
+        first = int(inside[0])
+        # Noise can flicker across the radius; the approach ends only well outside it.
+        leaving = np.flatnonzero(distance[first:] > 2.0 * radius)
+        end = first + int(leaving[0]) if leaving.size else distance.size
+        approach = distance[first:end]
+        closest = float(approach.min())
+        tolerance = ARRIVAL_TOLERANCE * thresholds.max_deviation_mm
+        j = cursor + first + int(np.flatnonzero(approach <= closest + tolerance)[0])
+        observed = _closest_time(times, positions, j, point)
+        delay = observed - ideal_s
+        verdicts.append(PointVerdict(
+            k, name, ideal_s, observed, delay, closest, reached=True,
+            position_ok=closest <= thresholds.max_deviation_mm,
+            time_ok=abs(delay) <= thresholds.max_delay_s,
+        ))
+        cursor = j
+    return verdicts
+
+
+def _closest_time(times: np.ndarray, positions: np.ndarray, j: int, point: np.ndarray) -> float:
+    """The time the trace, straight between samples, passes closest to ``point`` near sample j."""
+    best_d, best_t = float(np.linalg.norm(positions[j] - point)), float(times[j])
+    for a in (j - 1, j):
+        b = a + 1
+        if a < 0 or b >= len(times):
+            continue
+        span = positions[b] - positions[a]
+        span2 = float(span @ span)
+        if span2 == 0.0:
+            continue
+        u = min(1.0, max(0.0, float((point - positions[a]) @ span) / span2))
+        d = float(np.linalg.norm(positions[a] + u * span - point))
+        if d < best_d:
+            best_d, best_t = d, float(times[a] + u * (times[b] - times[a]))
+    return best_t
