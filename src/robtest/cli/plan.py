@@ -4,6 +4,16 @@ from __future__ import annotations
 
 import argparse
 
+from ..emit import EMITTERS
+from ..emit.outputs import (
+    MANIFEST_NAME,
+    check_output_dir,
+    output_dir_files,
+    output_names,
+    parse_targets,
+    plan_outputs,
+)
+from ..errors import EmitError
 from ..io import json_text, write_outputs
 from ..plan import plan_scene, search_spec_with
 from ..scene.load import load_scene
@@ -22,6 +32,12 @@ def register(sub) -> None:
     )
     p.add_argument("scene", metavar="SCENE", help="scene file (YAML or JSON)")
     p.add_argument("--json", metavar="FILE", help="write the result file here")
+    p.add_argument("-o", "--output-dir", metavar="DIR",
+                   help="write the result file, graph file, programs and a picture into DIR")
+    p.add_argument("--target", type=_targets, default=tuple(EMITTERS), metavar="LIST",
+                   help=f"programs to write with -o, comma-separated (default {','.join(EMITTERS)})")
+    p.add_argument("--force", action="store_true",
+                   help="with -o: replace files in DIR that robtest did not write")
     p.add_argument("--time-limit", type=_positive_float, metavar="S", help="time contract in seconds")
     p.add_argument("--start", metavar="P", help="the trajectory starts at point P")
     p.add_argument("--end", metavar="P", help="the trajectory ends at point P")
@@ -44,9 +60,11 @@ def run(args: argparse.Namespace) -> int:
         max_visits=args.max_visits,
         time_limit_s=args.time_limit,
     )
+    if args.output_dir:  # refuse before searching, not after
+        check_output_dir(args.output_dir, output_names(scene.program.module, args.target), args.force)
     line = ProgressLine(enabled=not args.quiet)
     try:
-        plan, _graph = plan_scene(
+        plan, graph = plan_scene(
             scene,
             search,
             solver=args.solver,
@@ -59,11 +77,15 @@ def run(args: argparse.Namespace) -> int:
     files = {}
     if args.json:
         files[args.json] = json_text(plan.to_dict(deterministic=args.deterministic))
+    if args.output_dir:
+        outputs = plan_outputs(plan, graph, scene, args.target, deterministic=args.deterministic)
+        files.update(output_dir_files(args.output_dir, outputs, force=args.force))
     written = write_outputs(files)
     if not args.quiet:
         print(summary(plan))
         for path in written:
-            print(f"wrote {path}")
+            if path.name != MANIFEST_NAME:
+                print(f"wrote {path}")
     return 0
 
 
@@ -82,6 +104,13 @@ def summary(plan) -> str:
     )
     lines.append(f"  time   reach {plan.reach_s:.3f} s, search {plan.solve_s:.3f} s, total {plan.total_s:.3f} s")
     return "\n".join(lines)
+
+
+def _targets(text: str) -> tuple[str, ...]:
+    try:
+        return parse_targets(text)
+    except EmitError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def _positive_float(text: str) -> float:

@@ -29,6 +29,8 @@ from .picture import plan_picture
 __all__ = [
     "plan_outputs",
     "output_dir_files",
+    "output_names",
+    "check_output_dir",
     "write_output_dir",
     "parse_targets",
     "MANIFEST_NAME",
@@ -130,19 +132,8 @@ def output_dir_files(directory: str | Path, files: dict[str, str | bytes],
         are not robtest's: all of them are named, and nothing is written.
     """
     folder = Path(directory)
-    if folder.exists() and not folder.is_dir():
-        raise OutputError(f"{folder}: exists and is not a folder")
+    check_output_dir(folder, files, force)
     manifest = _read_manifest(folder)
-    conflicts = []
-    for name in files:
-        path = folder / name
-        if path.is_file() and not force and manifest.get(name) != _digest(path.read_bytes()):
-            conflicts.append(str(path))
-    if conflicts:
-        raise OutputError(
-            "not overwriting files that robtest did not write (or that changed since): "
-            + ", ".join(conflicts) + "; use --force to replace them"
-        )
     kept = {name: digest for name, digest in manifest.items()
             if name not in files and (folder / name).is_file()}
     written = {name: _digest(_as_bytes(content)) for name, content in files.items()}
@@ -150,6 +141,44 @@ def output_dir_files(directory: str | Path, files: dict[str, str | bytes],
     out: dict[Path, str | bytes] = {folder / name: content for name, content in files.items()}
     out[folder / MANIFEST_NAME] = json_text(new_manifest)
     return out
+
+
+def output_names(module: str, targets=tuple(EMITTERS)) -> list[str]:
+    """Every file name :func:`plan_outputs` may return for a program ``module`` and ``targets``."""
+    for target in targets:
+        get_emitter(target)
+    programs = [f"{module}{SUFFIXES[target]}" for target in targets]
+    return [RESULT_NAME, GRAPH_NAME, *programs, PICTURE_NAME]
+
+
+def check_output_dir(directory: str | Path, names, force: bool = False) -> None:
+    """Raise unless every file of ``names`` in ``directory`` may be (re)written.
+
+    Call it before a long search so that a refusal comes first; the check is
+    repeated when the files are written.
+
+    Raises
+    ------
+    OutputError
+        ``directory`` is a file, or (without ``force``) some of ``names``
+        exist and are not robtest's: all of them are named.
+    """
+    folder = Path(directory)
+    if folder.exists() and not folder.is_dir():
+        raise OutputError(f"{folder}: exists and is not a folder")
+    if force:
+        return
+    manifest = _read_manifest(folder)
+    conflicts = []
+    for name in names:
+        path = folder / name
+        if path.exists() and not (path.is_file() and manifest.get(name) == _digest(path.read_bytes())):
+            conflicts.append(str(path))
+    if conflicts:
+        raise OutputError(
+            "not overwriting files that robtest did not write (or that changed since): "
+            + ", ".join(conflicts) + "; use --force to replace them"
+        )
 
 
 def write_output_dir(directory: str | Path, files: dict[str, str | bytes],
