@@ -1,0 +1,343 @@
+"""The paper's "revised DFS": depth-first branch and bound over trajectories.
+
+Contract: :func:`solve_dfs` explores every trajectory the options allow
+(fixed start and end, ``max_visits`` visits per point, no move used twice)
+depth first, trying the costliest move first, and cuts a branch as soon as
+an optimistic completion cannot beat the best trajectory found so far (nor
+reach ``min_cost``). The optimistic completion of a partial trajectory
+ending at ``u`` adds, for every point ``v`` that may still be entered
+``r_v`` more times, its ``r_v`` costliest positive incoming moves that are
+still unused and leave ``u`` or a point that may still be entered: every
+future move enters some point and leaves ``u`` or a point entered later, so
+no completion costs more. The bound never increases down the tree.
+
+Status: ``optimal`` when the tree is exhausted (``bound`` = ``cost``);
+``infeasible`` when it is exhausted with nothing reaching ``min_cost``;
+``feasible`` when time runs out with a trajectory in hand, ``bound`` then
+being the largest optimistic value over the unexplored branches (the best
+cost if larger); ``unknown`` when time runs out with nothing found.
+
+The search is deterministic; only the time limit can cut it at different
+places on different runs. With ``options.deterministic`` the budget is
+counted in explored moves (:data:`MOVES_PER_SECOND` per second of
+``time_limit_s``) so that the answer is the same on every run, the wall
+clock still stopping it at ``time_limit_s`` on a machine too slow for that
+budget. Costs are summed in float64; the path's cost is exact to a few ulps.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+from ..graph.model import Graph
+from .model import Progress, SearchOptions, Solution
+
+__all__ = ["solve_dfs", "MOVES_PER_SECOND"]
+
+#: Explored moves per second of time limit in deterministic mode: about a
+#: third of the rate measured on a 2-core 2026 machine at 15 to 100 points,
+#: so that the wall clock seldom cuts the search first.
+MOVES_PER_SECOND = 40_000
+
+#: Explored moves between two looks at the clock.
+_CLOCK_EVERY = 512
+
+#: Seconds between two progress reports that bring no new trajectory.
+_PROGRESS_EVERY_S = 0.25
+
+#: Share of the time limit (at most _UNWIND_MAX_S) that may be spent after it
+#: on tightening the bound over the unexplored branches.
+_UNWIND_SHARE = 0.05
+_UNWIND_MAX_S = 0.25
+
+
+def solve_dfs(graph: Graph, options: SearchOptions) -> Solution:
+    """Maximum-cost trajectory by depth-first branch and bound.
+
+    Parameters
+    ----------
+    graph : Graph
+        ``cost`` ``(n, n) float``, NaN where there is no arc.
+    options : SearchOptions
+        ``start``, ``end``, ``min_cost``, ``max_visits``, ``time_limit_s``,
+        ``deterministic`` and ``on_progress`` are used; ``workers`` and
+        ``seed`` are not (the search is sequential and has no randomness).
+
+    Returns
+    -------
+    Solution
+        ``solver="dfs"``; ``stats`` holds ``moves`` (explored moves),
+        ``time_s`` and ``complete`` (the tree was exhausted).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from robtest.graph.model import Graph
+    >>> cost = np.array([[np.nan, 1.0, 5.0], [2.0, np.nan, 1.0], [np.nan, 3.0, np.nan]])
+    >>> g = Graph(("a", "b", "c"), np.zeros((3, 3)), cost,
+    ...           np.where(np.isnan(cost), 0, -1), ("cost",))
+    >>> s = solve_dfs(g, SearchOptions())
+    >>> s.status, s.path, s.cost
+    ('optimal', (0, 2, 1), 8.0)
+    """
+    return _Search(graph, options).run()
+
+
+class _Search:
+    """State of one depth-first search; plain Python lists in the inner loop."""
+
+    def __init__(self, graph: Graph, options: SearchOptions):
+        self.options = options
+        self.t0 = time.perf_counter()
+        self.deadline = self.t0 + max(0.0, options.time_limit_s)
+        self.move_budget = (
+            int(options.time_limit_s * MOVES_PER_SECOND) if options.deterministic else None
+        )
+        n = graph.n
+        self.n = n
+        arcs = graph.arcs.tolist()
+        cost = graph.cost.tolist()
+        # successors costliest first: the first dive is the greedy trajectory
+        self.succ = [
+            sorted(
+                ((v, cost[u][v]) for v in range(n) if arcs[u][v] and math.isfinite(cost[u][v])),
+                key=lambda vc: (-vc[1], vc[0]),
+            )
+            for u in range(n)
+        ]
+        # positive incoming moves costliest first, for the optimistic completion
+        self.pred = [
+            sorted(
+                (
+                    (cost[w][v], w)
+                    for w in range(n)
+                    if arcs[w][v] and math.isfinite(cost[w][v]) and cost[w][v] > 0
+                ),
+                key=lambda cw: (-cw[0], cw[1]),
+            )
+            for v in range(n)
+        ]
+        self.remaining = [options.max_visits] * n
+        self.used = [[False] * n for _ in range(n)]
+        self.best_cost: float | None = None
+        self.best_path: tuple[int, ...] = ()
+        self.moves = 0
+        self.next_progress = self.t0 + _PROGRESS_EVERY_S
+
+    # -- bounds -------------------------------------------------------------
+
+    def optimistic_rest(self, u: int) -> float:
+        """Upper bound on what any completion of a trajectory now at ``u`` adds."""
+        remaining = self.remaining
+        total = 0.0
+        if self.options.max_visits == 1:
+            # loop-free: a move into an unvisited point is necessarily unused
+            for v, incoming in enumerate(self.pred):
+                if remaining[v]:
+                    for c, w in incoming:
+                        if w == u or remaining[w]:
+                            total += c
+                            break
+            return total
+        used = self.used
+        for v, incoming in enumerate(self.pred):
+            r = remaining[v]
+            if r:
+                for c, w in incoming:
+                    if (w == u or remaining[w]) and not used[w][v]:
+                        total += c
+                        r -= 1
+                        if not r:
+                            break
+        return total
+
+    def child_value(self, v: int, cost_v: float) -> float | None:
+        """Optimistic value of a branch just entered at ``v``; None if it is dead."""
+        end = self.options.end
+        if end is not None and not self.remaining[end]:
+            # the end can no longer be entered: only v == end itself counts
+            return cost_v if v == end else None
+        return cost_v + self.optimistic_rest(v)
+
+    # -- bookkeeping -------------------------------------------------------
+
+    def enter(self, u: int | None, v: int) -> None:
+        self.remaining[v] -= 1
+        if u is not None:
+            self.used[u][v] = True
+
+    def leave(self, u: int | None, v: int) -> None:
+        self.remaining[v] += 1
+        if u is not None:
+            self.used[u][v] = False
+
+    def offer(self, path: list[int], cost: float) -> bool:
+        """Keep ``path`` if it is a complete trajectory better than the best."""
+        end = self.options.end
+        if end is not None and path[-1] != end:
+            return False
+        if cost < self.options.min_cost:
+            return False
+        if self.best_cost is None or cost > self.best_cost:
+            self.best_cost = cost
+            self.best_path = tuple(path)
+            self.report(None)
+            return True
+        return False
+
+    def report(self, bound: float | None) -> None:
+        callback = self.options.on_progress
+        if callback is not None:
+            callback(Progress(time.perf_counter() - self.t0, self.best_cost, bound))
+
+    def out_of_budget(self) -> bool:
+        if self.move_budget is not None and self.moves >= self.move_budget:
+            return True
+        now = time.perf_counter()
+        if now >= self.deadline:
+            return True
+        if now >= self.next_progress:
+            self.next_progress = now + _PROGRESS_EVERY_S
+            self.report(None)
+        return False
+
+    def floor(self) -> float:
+        """A branch whose optimistic value is at or below this cannot help."""
+        if self.best_cost is not None:
+            return self.best_cost
+        return math.nextafter(self.options.min_cost, -math.inf)
+
+    # -- search ------------------------------------------------------------
+
+    def run(self) -> Solution:
+        options = self.options
+        roots = range(self.n) if options.start is None else [options.start]
+        root_values = []
+        for s in roots:
+            self.enter(None, s)
+            value = self.child_value(s, 0.0)
+            self.leave(None, s)
+            if value is not None:
+                root_values.append((value, s))
+        # most promising start first, ties by index: a good early incumbent
+        root_values.sort(key=lambda vs: (-vs[0], vs[1]))
+
+        open_roots = []
+        for k, (value, s) in enumerate(root_values):
+            if value <= self.floor():
+                continue
+            if not self.explore(s):
+                open_roots = root_values[k + 1:]
+                break
+        else:
+            return self.finish("optimal" if self.best_cost is not None else "infeasible", None)
+
+        bound = self.unexplored_bound(open_roots)
+        if self.best_cost is not None:
+            return self.finish("feasible", max(bound, self.best_cost))
+        if bound < options.min_cost:
+            return self.finish("infeasible", None)
+        return self.finish("unknown", bound)
+
+    def explore(self, s: int) -> bool:
+        """Search every trajectory from ``s``; False when the budget ran out.
+
+        On False, ``self.path``/``self.index``/``self.value`` keep the open
+        state for :meth:`unexplored_bound`.
+        """
+        succ = self.succ
+        remaining = self.remaining
+        used = self.used
+        end = self.options.end
+        self.enter(None, s)
+        path = [s]
+        path_cost = [0.0]
+        index = [0]
+        value = [self.child_value(s, 0.0)]
+        self.path, self.path_cost, self.index, self.value = path, path_cost, index, value
+        self.offer(path, 0.0)
+        if end is not None and not remaining[end]:
+            self.leave(None, s)  # the end is reached and cannot be left and re-entered
+            return True
+        floor = self.floor()
+        while path:
+            u = path[-1]
+            i = index[-1]
+            children = succ[u]
+            while i < len(children):
+                v, c = children[i]
+                i += 1
+                if remaining[v] and not used[u][v]:
+                    break
+            else:
+                path.pop()
+                path_cost.pop()
+                index.pop()
+                value.pop()
+                self.leave(path[-1] if path else None, u)
+                continue
+            index[-1] = i
+            self.moves += 1
+            if not self.moves % _CLOCK_EVERY and self.out_of_budget():
+                index[-1] = i - 1  # v is not explored yet
+                return False
+            cost_v = path_cost[-1] + c
+            remaining[v] -= 1
+            used[u][v] = True
+            path.append(v)
+            if (end is None or v == end) and self.offer(path, cost_v):
+                floor = cost_v
+            v_value = self.child_value(v, cost_v)
+            if v_value is not None and v_value > floor and (end is None or remaining[end]):
+                path_cost.append(cost_v)
+                index.append(0)
+                value.append(v_value)
+                continue
+            path.pop()
+            remaining[v] += 1
+            used[u][v] = False
+        return True
+
+    def unexplored_bound(self, open_roots) -> float:
+        """Largest optimistic value over the branches the search left open.
+
+        Replays the open path from its start, taking at each depth the exact
+        value of every untried child; stops early when the values found cover
+        the rest (values never increase down the tree) or when the time for
+        this runs out (then the value of the deepest replayed point covers
+        everything below it).
+        """
+        best = -math.inf if self.best_cost is None else self.best_cost
+        bound = max([best] + [value for value, _ in open_roots])
+        path, path_cost, index, value = self.path, self.path_cost, self.index, self.value
+        for depth in range(len(path) - 1, -1, -1):
+            self.leave(path[depth - 1] if depth else None, path[depth])
+        stop_at = time.perf_counter() + min(_UNWIND_MAX_S, _UNWIND_SHARE * self.options.time_limit_s)
+        remaining, used = self.remaining, self.used
+        for depth, u in enumerate(path):
+            self.enter(path[depth - 1] if depth else None, u)
+            if bound >= value[depth]:
+                return bound  # everything below u is covered
+            if time.perf_counter() > stop_at:
+                return max(bound, value[depth])
+            for v, c in self.succ[u][index[depth]:]:
+                if remaining[v] and not used[u][v]:
+                    self.enter(u, v)
+                    child = self.child_value(v, path_cost[depth] + c)
+                    self.leave(u, v)
+                    if child is not None:
+                        bound = max(bound, child)
+        return bound
+
+    def finish(self, status: str, bound: float | None) -> Solution:
+        elapsed = time.perf_counter() - self.t0
+        stats = {"moves": self.moves, "time_s": elapsed, "complete": status in ("optimal", "infeasible")}
+        if status == "optimal":
+            bound = self.best_cost
+        if status in ("optimal", "feasible"):
+            solution = Solution(status, self.best_path, self.best_cost, bound, "dfs", stats)
+        else:
+            solution = Solution(status, (), None, bound, "dfs", stats)
+        self.report(solution.bound)
+        return solution
