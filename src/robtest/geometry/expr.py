@@ -261,7 +261,10 @@ class Power(Expr):
             if n < 0:
                 return codac.Interval(1.0) / codac.pow(u, -n)
             return codac.pow(u, n)
-        return codac.pow(u, codac.Interval(self.exponent))
+        # codac's real power extends to negative bases; numpy (and the
+        # grammar) leave them undefined. sqrt restricts the domain to u >= 0
+        # and sqr undoes it exactly there.
+        return codac.pow(codac.sqr(codac.sqrt(u)), codac.Interval(self.exponent))
 
     def __str__(self):
         return f"({self.base} ^ {self.exponent!r})"
