@@ -20,7 +20,7 @@ from ..geometry.points import point_distance
 from .costs import parse_cost
 from .fields import Field, Problems, describe, format_number
 from .model import Scene, Zone
-from .points import PointEntry, parse_points
+from .points import PointEntry, parse_points, unique_points
 from .sections import parse_check, parse_program, parse_search
 from .shapes import WORKSPACE_KINDS, ZONE_KINDS
 from .yamlsource import parse_document
@@ -128,6 +128,7 @@ def _build(data, problems: Problems, base_dir: Path | None, source: str | None, 
     clearance = root.at("clearance").number(minimum=0, default=0.0)
     entries = parse_points(root.at("points"), base_dir)
     _check_placement(entries, workspace, zones, clearance)
+    entries = unique_points(entries)
     points = tuple(entry.point for entry in entries)
     names = tuple(p.name for p in points)
     positions = np.stack([p.at for p in points]) if points else np.zeros((0, 3))
@@ -210,12 +211,13 @@ def _check_placement(entries: list[PointEntry], workspace, zones: list[Zone], cl
         beyond = point_distance(positions, workspace)
         if beyond is not None:
             for k in np.flatnonzero(beyond > 0):
-                entries[k].report(
-                    f"point {entries[k].point.name!r} is outside the workspace "
-                    f"({format_number(round(float(beyond[k]), 3))} mm beyond it)"
+                how_far = (
+                    f" ({format_number(round(float(beyond[k]), 3))} mm beyond it)"
+                    if np.isfinite(beyond[k]) else ""  # an implicit region gives no distance
                 )
+                entries[k].report(f"point {entries[k].point.name!r} is outside the workspace{how_far}")
     if clearance is None:
-        return
+        clearance = 0.0  # reported already; points inside a zone are still wrong
     for zone in zones:
         distance = point_distance(positions, zone.shape)
         if distance is None:
@@ -229,3 +231,4 @@ def _check_placement(entries: list[PointEntry], workspace, zones: list[Zone], cl
                     f"point {point!r} is {format_number(round(float(distance[k]), 3))} mm from "
                     f"zone {zone.name!r}, within the clearance {format_number(clearance)} mm"
                 )
+

@@ -10,6 +10,7 @@ Names are unique; orientations are unit quaternions ``(w, x, y, z)`` or None.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
@@ -22,11 +23,13 @@ from .fields import Field, checked_quaternion, describe, unknown_key_message
 from .model import Point
 from .yamlsource import format_path
 
-__all__ = ["PointEntry", "POINT_SOURCES", "parse_points", "CSV_POSITION", "CSV_ORIENTATION"]
+__all__ = ["PointEntry", "POINT_SOURCES", "parse_points", "unique_points", "CSV_POSITION", "CSV_ORIENTATION"]
 
 #: Columns of a points CSV: required position, optional orientation (all four or none).
 CSV_POSITION = ("name", "x", "y", "z")
 CSV_ORIENTATION = ("qw", "qx", "qy", "qz")
+
+_RAPID_LINE = re.compile(r"^line (\d+): (.*)$", re.DOTALL)
 
 
 @dataclass
@@ -110,7 +113,13 @@ def points_from_rapid(f: Field, base_dir: Path | None) -> list[PointEntry] | Non
     try:
         targets = read_robtargets(path)
     except SceneError as exc:
-        f.problems.items.extend(exc.problems)
+        # the reader words its problems "line N: ..." under the file's name
+        for problem in exc.problems:
+            match = _RAPID_LINE.match(problem)
+            if match:
+                f.problems.add_in_file(str(path), int(match[1]), match[2])
+            else:
+                f.problems.add_in_file(str(path), None, problem)
         return None
     problems = f.problems
     entries = []
@@ -137,7 +146,7 @@ POINT_SOURCES: dict[str, PointSource] = {
 
 
 def parse_points(f: Field, base_dir: Path | None) -> list[PointEntry]:
-    """Every point of the scene, in order; duplicate names are reported (the first is kept)."""
+    """Every point of the scene, in order, as written (see :func:`unique_points`)."""
     if f.missing:
         f.report("required, missing")
         return []
@@ -161,10 +170,11 @@ def parse_points(f: Field, base_dir: Path | None) -> list[PointEntry]:
         return []
     if not entries and not f.problems.items:
         f.report("no points: at least one is required")
-    return _unique(entries)
+    return entries
 
 
-def _unique(entries: list[PointEntry]) -> list[PointEntry]:
+def unique_points(entries: list[PointEntry]) -> list[PointEntry]:
+    """``entries`` without repeated names, each repetition reported (the first is kept)."""
     first: dict[str, PointEntry] = {}
     kept = []
     for entry in entries:

@@ -1,0 +1,176 @@
+"""Scenes that load: the bundled examples, files the scene refers to, each cost kind."""
+
+from __future__ import annotations
+
+import json
+import math
+from importlib.resources import files
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from robtest.scene import Box, Capsule, Cylinder, Sphere, load_scene, scene_from_dict
+from robtest.scene.model import DEFAULT_ORIENTATION
+
+DATA = Path(__file__).parent / "data" / "scenes"
+EXAMPLES = files("robtest") / "examples"
+
+
+def scene_summary(scene) -> dict:
+    """Everything a Scene holds, as plain comparable data."""
+
+    def shape(s):
+        return {k: np.asarray(v).tolist() if isinstance(v, np.ndarray) else v for k, v in vars(s).items()}
+
+    return {
+        "name": scene.name,
+        "workspace": (type(scene.workspace).__name__, shape(scene.workspace)),
+        "zones": [(z.name, type(z.shape).__name__, shape(z.shape)) for z in scene.zones],
+        "clearance": scene.clearance,
+        "points": [(p.name, p.at.tolist(), p.orientation) for p in scene.points],
+        "cost": np.where(np.isnan(scene.cost), -1.0, scene.cost).tolist(),
+        "cost_kind": scene.cost_kind,
+        "search": scene.search,
+        "program": scene.program,
+        "check": scene.check,
+    }
+
+
+@pytest.mark.parametrize("example", ["fig3.yaml", "cell.yaml"])
+def test_example_round_trips_through_json_and_dict(example, tmp_path):
+    path = Path(str(EXAMPLES / example))
+    scene = load_scene(path)
+    data = yaml.safe_load(path.read_text())
+    as_json = tmp_path / (path.stem + ".json")
+    as_json.write_text(json.dumps(data, indent=1))
+    assert scene_summary(load_scene(as_json)) == scene_summary(scene)
+    assert scene_summary(scene_from_dict(data, source=str(path))) == {
+        **scene_summary(scene),
+        "name": data["name"],
+    }
+    assert scene.source == str(path)
+
+
+def test_fig3_matches_the_file():
+    scene = load_scene(Path(str(EXAMPLES / "fig3.yaml")))
+    assert scene.names == ("p10", "p20", "p30", "p40", "p50", "p60")
+    assert scene.positions[1].tolist() == [-200, 438, 300]
+    (robot,) = scene.zones
+    assert robot.name == "robot" and isinstance(robot.shape, Cylinder)
+    assert robot.shape.start.tolist() == [0, 0, -600] and robot.shape.radius == 120
+    assert isinstance(scene.workspace, Sphere) and scene.workspace.radius == 600
+    assert scene.clearance == 0.0
+    assert scene.cost_kind == "distance"
+    assert scene.search.time_limit_s == 5 and scene.search.max_visits == 1
+    assert (scene.program.module, scene.program.speed, scene.program.zone) == (
+        "trajectories_test", "v500", "fine",
+    )
+    assert scene.program.orientation == DEFAULT_ORIENTATION
+
+
+def test_distance_cost_is_euclidean_with_nan_diagonal():
+    scene = load_scene(Path(str(EXAMPLES / "cell.yaml")))
+    p = scene.positions
+    n = len(p)
+    assert scene.cost.shape == (n, n)
+    assert np.isnan(np.diag(scene.cost)).all()
+    for i in range(n):
+        for j in range(n):
+            if i != j:
+                assert scene.cost[i, j] == pytest.approx(math.dist(p[i], p[j]), rel=1e-12)
+    assert scene.symmetric_cost
+
+
+def test_cell_zone_kinds_and_oriented_box():
+    scene = load_scene(Path(str(EXAMPLES / "cell.yaml")))
+    kinds = {z.name: type(z.shape) for z in scene.zones}
+    assert kinds == {"robot": Cylinder, "table": Box, "cabinet": Box, "lamp": Sphere, "pipe": Capsule}
+    table = scene.zones[1].shape
+    assert table.center.tolist() == [625, 0, -10] and table.half_size.tolist() == [275, 400, 90]
+    assert np.array_equal(table.rotation, np.eye(3))
+    cabinet = scene.zones[2].shape
+    assert cabinet.half_size.tolist() == [125, 175, 250]
+    # 45 degrees about z: the box's x axis points along (1, 1, 0) / sqrt 2
+    assert cabinet.rotation[:, 0] == pytest.approx([math.sqrt(0.5), math.sqrt(0.5), 0], abs=1e-4)
+    assert cabinet.rotation[:, 2] == pytest.approx([0, 0, 1], abs=1e-12)
+    assert cabinet.rotation.T @ cabinet.rotation == pytest.approx(np.eye(3), abs=1e-12)
+
+
+def test_csv_points_table_cost_and_every_section():
+    scene = load_scene(DATA / "square.yaml")
+    assert scene.names == ("a", "b", "c", "d")
+    assert scene.positions.tolist() == [[300, 0, 300], [0, 300, 300], [-300, 0, 300], [0, -300, 300]]
+    assert all(p.orientation is None for p in scene.points)
+    assert scene.cost_kind == "table"
+    expected = np.full((4, 4), np.nan)
+    for (i, j), c in {(0, 1): 10, (1, 0): 12.5, (1, 2): 0, (2, 3): 7, (3, 0): 3}.items():
+        expected[i, j] = c
+    np.testing.assert_array_equal(scene.cost, expected)
+    assert not scene.symmetric_cost
+    s = scene.search
+    assert (s.start, s.end, s.max_visits, s.time_limit_s, s.min_cost) == ("a", None, 2, 2.5, 5)
+    p = scene.program
+    assert (p.module, p.speed, p.zone, p.tool, p.wobj) == ("square_test", 250.0, "z10", "gripper", "wobj0")
+    assert p.orientation == (0, 0, 1, 0) and p.acceleration_mm_s2 == 1500
+    assert (scene.check.max_deviation_mm, scene.check.max_delay_s) == (0.5, 0.2)
+
+
+def test_json_with_tabs_matrix_cost_and_oriented_csv_points():
+    scene = load_scene(DATA / "square.json")
+    assert scene.name == "square-json"
+    assert scene.workspace.radius == 800  # 8e2: an exponent without a dot is a number
+    by_name = {p.name: p for p in scene.points}
+    assert by_name["a"].at.tolist() == [300, 0, 300]  # columns in any order
+    assert by_name["a"].orientation == (0, 1, 0, 0)
+    # within 1e-3 of norm 1, then normalised
+    assert np.linalg.norm(by_name["b"].orientation) == pytest.approx(1, abs=1e-15)
+    assert by_name["c"].orientation is None
+    assert scene.cost_kind == "matrix"
+    assert np.isnan(np.diag(scene.cost)).all()  # 0 on the diagonal is no arc either
+    assert scene.cost[0, 1] == 1 and scene.cost[3, 2] == 3.5
+    assert np.isnan(scene.cost[1, 2]) and scene.cost[2, 1] == 8
+
+
+def test_rapid_points():
+    scene = load_scene(DATA / "rapid.yaml")
+    assert scene.names == ("ta", "tb")
+    assert scene.points[1].at.tolist() == [0, 300, 300]
+    assert scene.points[1].orientation == (0, 0, 1, 0)
+
+
+def test_relative_files_resolve_against_base_dir_for_dicts():
+    data = yaml.safe_load((DATA / "square.yaml").read_text())
+    scene = scene_from_dict(data, base_dir=DATA, source="square")
+    assert scene.names == ("a", "b", "c", "d") and scene.cost[1, 0] == 12.5
+    assert scene.source == "square"
+
+
+def test_defaults():
+    scene = scene_from_dict(
+        {
+            "robtest": 1,
+            "workspace": {"sphere": {"center": [0, 0, 0], "radius": 10}},
+            "points": [{"name": "a", "at": [0, 0, 0]}],
+            "zones": None,
+        }
+    )
+    assert scene.name == "scene" and scene.zones == () and scene.clearance == 0
+    assert scene.search.max_visits == 1 and scene.search.start is None
+    assert scene.program.speed == "v1000" and scene.program.zone == "fine"
+    assert scene.check.max_deviation_mm is None
+    assert scene.cost.shape == (1, 1) and np.isnan(scene.cost[0, 0])
+
+
+def test_point_on_the_workspace_boundary_and_just_beyond_clearance_is_accepted():
+    scene = scene_from_dict(
+        {
+            "robtest": 1,
+            "workspace": {"sphere": {"center": [0, 0, 0], "radius": 100}},
+            "zones": [{"name": "ball", "sphere": {"center": [50, 0, 0], "radius": 10}}],
+            "clearance": 5,
+            "points": [{"name": "edge", "at": [0, 100, 0]}, {"name": "near", "at": [65.001, 0, 0]}],
+        }
+    )
+    assert scene.names == ("edge", "near")
