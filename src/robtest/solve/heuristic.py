@@ -1,0 +1,391 @@
+"""A fast maximum-cost loop-free path: greedy insertion, then local search.
+
+Contract: :func:`heuristic_path` returns a loop-free path (each point at most
+once) that uses only arcs of the graph and respects a fixed start and end;
+it never claims optimality and proves no bound. It is the hint given to
+CP-SAT and the answer when the time contract runs out before CP-SAT finds
+anything better. It ignores ``min_cost`` (it maximises the cost anyway) and
+``max_visits`` (a loop-free path is a valid trajectory for every K >= 1).
+
+The path is handled as a cycle through a virtual *depot* node ``n``: the
+arcs depot -> i and i -> depot cost 0 where i may start / end the path and
+are missing otherwise, so fixed ends need no special case in any move.
+Missing arcs are ``-inf``; prefix sums count them separately so that a move
+touching one is never taken.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+__all__ = ["heuristic_path", "augmented_weights"]
+
+#: Moves must improve the cost by more than this (cost units) to be taken,
+#: so that float noise cannot make the search cycle.
+_MIN_GAIN = 1e-9
+
+#: Length of the neighbour lists of 2-opt and or-opt.
+_NEIGHBOURS = 24
+
+
+def augmented_weights(cost: np.ndarray, start: int | None, end: int | None) -> np.ndarray:
+    """The ``(n + 1, n + 1) float`` weights with the depot as node ``n``.
+
+    Parameters
+    ----------
+    cost : (n, n) float
+        Arc costs, NaN where there is no arc.
+    start, end : int or None
+        Fixed first / last point.
+
+    Returns
+    -------
+    (n + 1, n + 1) float
+        ``cost`` with NaN as ``-inf``; row ``n`` (depot -> i) is 0 where i may
+        start the path, column ``n`` (i -> depot) 0 where i may end it.
+    """
+    n = cost.shape[0]
+    w = np.full((n + 1, n + 1), -np.inf)
+    w[:n, :n] = np.where(np.isnan(cost), -np.inf, cost)
+    np.fill_diagonal(w, -np.inf)
+    if start is None:
+        w[n, :n] = 0.0
+    else:
+        w[n, start] = 0.0
+    if end is None:
+        w[:n, n] = 0.0
+    else:
+        w[end, n] = 0.0
+    return w
+
+
+def heuristic_path(
+    cost: np.ndarray,
+    start: int | None = None,
+    end: int | None = None,
+    deadline: float | None = None,
+) -> tuple[int, ...]:
+    """A good loop-free path of high cost, found greedily then improved.
+
+    Parameters
+    ----------
+    cost : (n, n) float
+        Arc costs, NaN where there is no arc.
+    start, end : int or None
+        Fixed first / last point (``start == end`` gives the one-point path).
+    deadline : float, optional
+        ``time.perf_counter()`` value after which local search stops.
+
+    Returns
+    -------
+    tuple of int
+        The path's points in order; empty when no path meets ``start`` and
+        ``end`` (``end`` unreachable from ``start``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> c = np.array([[np.nan, 1.0, 5.0], [1.0, np.nan, 2.0], [5.0, 2.0, np.nan]])
+    >>> heuristic_path(c)
+    (1, 0, 2)
+    """
+    n = cost.shape[0]
+    if n == 0:
+        return ()
+    w = augmented_weights(cost, start, end)
+    seed = _seed_path(w, start, end)
+    if seed is None:
+        return ()
+    if start is not None and start == end:
+        return (start,)
+    tour = _insert_greedily(w, seed)
+    tour = _local_search(w, tour, deadline)
+    return tuple(int(v) for v in tour[1:-1])
+
+
+def _seed_path(w: np.ndarray, start: int | None, end: int | None) -> list[int] | None:
+    """Depot-delimited initial tour ``[n, ..., n]``, or None when impossible."""
+    n = w.shape[0] - 1
+    if start is not None and end is not None:
+        if start == end:
+            return [n, start, n]
+        hops = _fewest_hops(np.isfinite(w[:n, :n]), start, end)
+        return None if hops is None else [n, *hops, n]
+    if start is not None:
+        return [n, start, n]
+    if end is not None:
+        return [n, end, n]
+    inner = w[:n, :n]
+    if n == 1 or not np.isfinite(inner).any():
+        return [n, 0, n]
+    i, j = np.unravel_index(int(np.argmax(inner)), inner.shape)
+    return [n, int(i), int(j), n]
+
+
+def _fewest_hops(arcs: np.ndarray, source: int, target: int) -> list[int] | None:
+    """Breadth-first path from ``source`` to ``target`` over ``(n, n) bool`` arcs."""
+    n = arcs.shape[0]
+    parent = np.full(n, -1)
+    parent[source] = source
+    frontier = [source]
+    while frontier and parent[target] < 0:
+        nxt = []
+        for a in frontier:
+            for b in np.flatnonzero(arcs[a] & (parent < 0)):
+                parent[b] = a
+                nxt.append(int(b))
+        frontier = nxt
+    if parent[target] < 0:
+        return None
+    path = [target]
+    while path[-1] != source:
+        path.append(int(parent[path[-1]]))
+    return path[::-1]
+
+
+def _insert_greedily(w: np.ndarray, tour: list[int]) -> np.ndarray:
+    """Insert, one at a time, the point whose best insertion gains most.
+
+    Each unvisited point keeps its best insertion slot (the slot after tour
+    node ``a``); inserting v after a only replaces slot a by slots a and v, so
+    most points update in O(1) and only those whose best slot disappeared are
+    re-evaluated against the whole tour: O(n^2) overall instead of O(n^3).
+    """
+    n = w.shape[0] - 1
+    nxt = np.full(n + 1, -1)
+    for a, b in zip(tour[:-1], tour[1:]):
+        nxt[a] = b
+    depot = n
+    in_tour = np.zeros(n + 1, dtype=bool)
+    in_tour[tour] = True
+    free = np.flatnonzero(~in_tour[:n])
+    slots = np.array(tour[:-1])
+    gain, slot = _best_slots(w, nxt, slots, free)
+    best_gain = np.full(n, -np.inf)
+    best_slot = np.full(n, -1)
+    best_gain[free], best_slot[free] = gain, slot
+    while True:
+        v = int(np.argmax(best_gain))
+        if not np.isfinite(best_gain[v]):
+            break
+        a = int(best_slot[v])
+        b = int(nxt[a])
+        nxt[a], nxt[v] = v, b
+        in_tour[v] = True
+        best_gain[v] = -np.inf
+        free = np.flatnonzero(~in_tour[:n])
+        if free.size == 0:
+            break
+        stale = free[best_slot[free] == a]
+        fresh = free[best_slot[free] != a]
+        # New slots a -> v and v -> b against the points whose slot survived.
+        for s in (a, v):
+            t = nxt[s]
+            g = w[s, fresh] + w[fresh, t] - w[s, t]
+            better = g > best_gain[fresh]
+            best_gain[fresh[better]] = g[better]
+            best_slot[fresh[better]] = s
+        if stale.size:
+            order = _tour_order(nxt, depot)
+            gain, slot = _best_slots(w, nxt, order[:-1], stale)
+            best_gain[stale], best_slot[stale] = gain, slot
+    return _tour_order(nxt, depot)
+
+
+def _best_slots(w, nxt, slots, points):
+    """Best gain and slot for inserting each of ``points`` after one of ``slots``."""
+    if points.size == 0:
+        return np.empty(0), np.empty(0, dtype=int)
+    after = nxt[slots]
+    g = w[np.ix_(slots, points)] + w[np.ix_(points, after)].T - w[slots, after][:, None]
+    k = np.argmax(g, axis=0)
+    return g[k, np.arange(points.size)], slots[k]
+
+
+def _tour_order(nxt: np.ndarray, depot: int) -> np.ndarray:
+    order = [depot]
+    v = int(nxt[depot])
+    while v != depot:
+        order.append(v)
+        v = int(nxt[v])
+    order.append(depot)
+    return np.array(order)
+
+
+def _tour_cost(w: np.ndarray, tour: np.ndarray) -> float:
+    return float(w[tour[:-1], tour[1:]].sum())
+
+
+def _local_search(w: np.ndarray, tour: np.ndarray, deadline: float | None) -> np.ndarray:
+    """Apply improving moves of each kind until none improves.
+
+    2-opt and or-opt only try moves that create at least one arc among the
+    ``_NEIGHBOURS`` most valuable arcs out of / into a point (the usual
+    neighbour lists of TSP local search), so one round costs O(n k), not
+    O(n^2); with fewer points than that every move is tried.
+    """
+    k = min(_NEIGHBOURS, w.shape[0] - 1)
+    # Argsort on negated weights: the k best successors / predecessors.
+    succ = np.argsort(-w, axis=1, kind="stable")[:, :k]
+    pred = np.argsort(-w, axis=0, kind="stable")[:k, :].T
+    moves = (
+        _add_point,
+        lambda w_, t_: _two_opt(w_, t_, succ),
+        lambda w_, t_: _or_opt(w_, t_, succ, pred),
+        _drop_point,
+    )
+    idle = 0
+    step = 0
+    while idle < len(moves):
+        if deadline is not None and time.perf_counter() > deadline:
+            break
+        improved = moves[step % len(moves)](w, tour)
+        if improved is None:
+            idle += 1
+        else:
+            tour = improved
+            idle = 0
+        step += 1
+    return tour
+
+
+def _prefix(w: np.ndarray, frm: np.ndarray, to: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Prefix sums of finite arc costs and of missing arcs along ``frm -> to``."""
+    step = w[frm, to]
+    missing = ~np.isfinite(step)
+    s = np.concatenate(([0.0], np.cumsum(np.where(missing, 0.0, step))))
+    m = np.concatenate(([0], np.cumsum(missing)))
+    return s, m
+
+
+def _positions(tour: np.ndarray, n_nodes: int) -> tuple[np.ndarray, np.ndarray]:
+    """Index of each node in ``tour`` (-1 when absent); the depot is first in
+    the first array and last in the second."""
+    first = np.full(n_nodes, -1)
+    first[tour[:-1]] = np.arange(tour.size - 1)
+    last = first.copy()
+    last[tour[-1]] = tour.size - 1
+    return first, last
+
+
+def _two_opt(w: np.ndarray, tour: np.ndarray, succ: np.ndarray) -> np.ndarray | None:
+    """Reverse improving stretches tour[i..j] (1 <= i < j <= L), or None.
+
+    Candidates: for each i, the j that make q[i-1] -> q[j] or q[i] -> q[j+1]
+    one of the node's best arcs. Every i's best reversal is taken greedily by
+    gain as long as their spans ``[i - 1, j + 1]`` do not overlap: a move only
+    reads arcs inside its span, so the gains of disjoint moves add up and one
+    evaluation pays for many moves.
+    """
+    q = tour
+    length = q.size - 2
+    if length < 2:
+        return None
+    first, last = _positions(q, w.shape[0])
+    fwd, fwd_missing = _prefix(w, q[:-1], q[1:])
+    rev, rev_missing = _prefix(w, q[1:], q[:-1])
+    i = np.arange(1, length + 1)[:, None]
+    j = np.concatenate((first[succ[q[i[:, 0] - 1]]], last[succ[q[i[:, 0]]]] - 1), axis=1)
+    i = np.broadcast_to(i, j.shape)
+    ok = (j > i) & (j <= length)
+    i, j = i[ok], j[ok]
+    if i.size == 0:
+        return None
+    delta = (
+        w[q[i - 1], q[j]] + w[q[i], q[j + 1]] - w[q[i - 1], q[i]] - w[q[j], q[j + 1]]
+        + (rev[j] - rev[i]) - (fwd[j] - fwd[i])
+    )
+    delta = np.where((rev_missing[j] - rev_missing[i] == 0) & np.isfinite(delta), delta, -np.inf)
+    good = np.flatnonzero(delta > _MIN_GAIN)
+    if good.size == 0:
+        return None
+    out = q.copy()
+    taken = np.zeros(q.size, dtype=bool)
+    for m in good[np.argsort(-delta[good], kind="stable")]:
+        a, b = int(i[m]), int(j[m])
+        if taken[a - 1 : b + 2].any():
+            continue
+        taken[a - 1 : b + 2] = True
+        out[a : b + 1] = q[a : b + 1][::-1]
+    return out
+
+
+def _or_opt(w: np.ndarray, tour: np.ndarray, succ: np.ndarray, pred: np.ndarray) -> np.ndarray | None:
+    """Best move of a stretch of 1-3 points elsewhere (maybe reversed), or None.
+
+    A stretch q[i..l] goes between q[k] and q[k+1]; candidates are the k
+    that make one of the two new arcs one of its end node's best arcs.
+    """
+    q = tour
+    length = q.size - 2
+    first, last_pos = _positions(q, w.shape[0])
+    fwd, _ = _prefix(w, q[:-1], q[1:])
+    rev, rev_missing = _prefix(w, q[1:], q[:-1])
+    best_gain, best_move = _MIN_GAIN, None
+    for size in (1, 2, 3):
+        if size >= length:
+            break
+        i = np.arange(1, length - size + 2)
+        l = i + size - 1
+        removal = w[q[i - 1], q[l + 1]] - w[q[i - 1], q[i]] - w[q[l], q[l + 1]]
+        inner_change = np.where(
+            rev_missing[l] - rev_missing[i] == 0, (rev[l] - rev[i]) - (fwd[l] - fwd[i]), -np.inf
+        )
+        for flip in (False, True):
+            head, tail = (q[l], q[i]) if flip else (q[i], q[l])
+            k = np.concatenate((first[pred[head]], last_pos[succ[tail]] - 1), axis=1)
+            ii = np.broadcast_to(np.arange(i.size)[:, None], k.shape)
+            ok = (k >= 0) & (k <= length) & ((k < i[:, None] - 1) | (k > l[:, None]))
+            r, k = ii[ok], k[ok]
+            if r.size == 0:
+                continue
+            delta = (
+                w[q[k], head[r]] + w[tail[r], q[k + 1]] - w[q[k], q[k + 1]] + removal[r]
+                + (inner_change[r] if flip else 0.0)
+            )
+            delta = np.where(np.isfinite(delta), delta, -np.inf)
+            f = int(np.argmax(delta))
+            if delta[f] > best_gain:
+                best_gain, best_move = float(delta[f]), (int(i[r[f]]), size, int(k[f]), flip)
+    if best_move is None:
+        return None
+    start, size, slot, flip = best_move
+    stretch = q[start : start + size]
+    if flip:
+        stretch = stretch[::-1]
+    rest = np.concatenate((q[:start], q[start + size :]))
+    at = slot + 1 if slot < start else slot + 1 - size
+    return np.concatenate((rest[:at], stretch, rest[at:]))
+
+
+def _add_point(w: np.ndarray, tour: np.ndarray) -> np.ndarray | None:
+    """Best insertion of a point not on the path, when it gains, or None."""
+    n = w.shape[0] - 1
+    on = np.zeros(n + 1, dtype=bool)
+    on[tour] = True
+    free = np.flatnonzero(~on)
+    if free.size == 0:
+        return None
+    a, b = tour[:-1], tour[1:]
+    g = w[np.ix_(a, free)] + w[np.ix_(free, b)].T - w[a, b][:, None]
+    g = np.where(np.isfinite(g), g, -np.inf)
+    k = int(np.argmax(g))
+    if not g.flat[k] > _MIN_GAIN:
+        return None
+    slot, p = np.unravel_index(k, g.shape)
+    return np.concatenate((tour[: slot + 1], [free[p]], tour[slot + 1 :]))
+
+
+def _drop_point(w: np.ndarray, tour: np.ndarray) -> np.ndarray | None:
+    """Best removal of a path point when the path gains by it (negative costs), or None."""
+    if tour.size <= 3:
+        return None
+    i = np.arange(1, tour.size - 1)
+    g = w[tour[i - 1], tour[i + 1]] - w[tour[i - 1], tour[i]] - w[tour[i], tour[i + 1]]
+    g = np.where(np.isfinite(g), g, -np.inf)
+    k = int(np.argmax(g))
+    if not g[k] > _MIN_GAIN:
+        return None
+    return np.delete(tour, i[k])
