@@ -1,0 +1,67 @@
+"""``robtest simulate``: a simulated execution log of a plan, faults on request."""
+
+from __future__ import annotations
+
+import argparse
+
+from ..check.simulate import FaultError, parse_fault, simulate
+from ..check.trace import csv_from_trace
+from ..errors import PlanFileError
+from ..io import read_json, write_outputs
+from ..plan import plan_from_dict
+
+FAULT_HELP = (
+    "inject a fault (repeatable, one per kind): miss[:INDEX] skips that point of the path "
+    "(0 = start, default the middle one); slow[:FACTOR] plays the motion at FACTOR of its speed "
+    "(0 < FACTOR <= 1, default 0.8); lag[:S] starts S seconds late (default 0.2); "
+    "overshoot[:MM] goes MM past each stop and back (default 3); offset[:MM] shifts the trace "
+    "MM in a seeded direction (default 2); noise[:MM] adds Gaussian noise of sigma MM per axis "
+    "(default 0.1)"
+)
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "simulate",
+        help="write the execution log a plan would give, with faults if asked",
+        description=(
+            "Time the plan's moves (trapezoidal speed profile at the program's speed and "
+            "acceleration, a stop at every point) and write the TCP position every period as "
+            "CSV with the header t,x,y,z (s, mm), the log `robtest check` reads without options."
+        ),
+    )
+    p.add_argument("plan", metavar="PLAN", help="result file of `robtest plan --json`")
+    p.add_argument("-o", "--output", metavar="LOG", required=True, help="CSV file to write")
+    p.add_argument("--fault", action="append", default=[], metavar="KIND[:AMOUNT]",
+                   type=_fault, help=FAULT_HELP)
+    p.add_argument("--seed", type=int, default=0, help="seed of every random draw (default 0)")
+    p.add_argument("--period-ms", type=_positive_float, default=10.0, metavar="MS",
+                   help="sampling period in ms (default 10, as the paper's controllers)")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    plan = plan_from_dict(read_json(args.plan, error=PlanFileError), source=args.plan)
+    trace = simulate(plan, args.fault, seed=args.seed, period_s=args.period_ms / 1000.0)
+    write_outputs({args.output: csv_from_trace(trace)})
+    faults = ", ".join(str(f) for f in args.fault) or "none"
+    print(f"wrote {args.output}: {len(trace)} samples over {trace.duration_s:.3f} s "
+          f"(faults: {faults}; seed {args.seed})")
+    return 0
+
+
+def _fault(text: str):
+    try:
+        return parse_fault(text)
+    except FaultError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
+    return value
