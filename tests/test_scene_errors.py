@@ -371,3 +371,18 @@ def test_missing_rapid_module(tmp_path):
     data = write_scene_with(tmp_path, points={"rapid": "none.mod"})
     problems = problems_of(data, tmp_path=tmp_path)
     assert any(re.search(r"points\.rapid: no such file: .*none\.mod", p) for p in problems), problems
+
+
+def test_duplicate_key_in_json(tmp_path):
+    text = '{"robtest": 1,\n "robtest": 1,\n "workspace": {"sphere": {"center": [0,0,0], "radius": 9}},\n' \
+           ' "points": [{"name": "a", "at": [0,0,0]}]}\n'
+    problems = problems_of(text=text, tmp_path=tmp_path, name="s.json")
+    assert problems == [f"{tmp_path / 's.json'}:2: robtest: duplicate key (first on line 1)"]
+
+
+def test_bad_merge_key(tmp_path):
+    text = "robtest: 1\nworkspace: {sphere: {<<: 3, center: [0,0,0], radius: 9}}\npoints: [{name: a, at: [0,0,0]}]\n"
+    problems = problems_of(text=text, tmp_path=tmp_path)
+    assert problems == [
+        f"{tmp_path / 'scene.yaml'}:2: workspace.sphere: a merge key '<<' must name a mapping or a list of mappings"
+    ]

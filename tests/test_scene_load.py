@@ -174,3 +174,23 @@ def test_point_on_the_workspace_boundary_and_just_beyond_clearance_is_accepted()
         }
     )
     assert scene.names == ("edge", "near")
+
+
+def test_yaml_anchors_and_merge_keys_read_as_safe_load_does(tmp_path):
+    text = """\
+robtest: 1
+name: shelves
+workspace: {sphere: {center: [0, 0, 0], radius: 1000}}
+zones:
+  - {name: low, box: &shelf {center: [500, 0, 100], size: [100, 100, 20], orientation: [1, 0, 0, 0]}}
+  - {name: high, box: {<<: *shelf, center: [500, 0, 300], size: [100, 100, 40]}}
+  - {name: copy, box: *shelf}
+points: [{name: a, at: [0, 0, 500]}]
+"""
+    path = tmp_path / "s.yaml"
+    path.write_text(text)
+    scene = load_scene(path)
+    reference = scene_from_dict(yaml.safe_load(text), source=str(path))
+    assert scene_summary(scene) == scene_summary(reference)
+    assert [z.shape.half_size.tolist() for z in scene.zones] == [[50, 50, 10], [50, 50, 20], [50, 50, 10]]
+    assert [z.shape.center.tolist()[2] for z in scene.zones] == [100, 300, 100]

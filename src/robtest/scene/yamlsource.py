@@ -120,7 +120,18 @@ def _plain(node: yaml.Node, path: tuple, doc: Document, name: str, loader: yaml.
     doc.lines[path] = node.start_mark.line + 1
     if isinstance(node, yaml.MappingNode):
         result: dict = {}
-        for key_node, value_node in node.value:
+        own = [(k, v) for k, v in node.value if k.tag != "tag:yaml.org,2002:merge"]
+        if len(own) != len(node.value):
+            merged = _merged_pairs(node, loader, own)
+            if merged is None:
+                doc.problems.append(
+                    f"{name}:{node.start_mark.line + 1}: {format_path(path)}: "
+                    "a merge key '<<' must name a mapping or a list of mappings"
+                )
+            else:
+                own = [pair for pair in merged if _scalar(pair[0], loader) not in
+                       {_scalar(k, loader) for k, _ in own}] + own
+        for key_node, value_node in own:
             key = _scalar(key_node, loader)
             if not isinstance(key, (str, int, float, bool)) and key is not None:
                 key = str(key)
@@ -138,6 +149,27 @@ def _plain(node: yaml.Node, path: tuple, doc: Document, name: str, loader: yaml.
     if isinstance(node, yaml.SequenceNode):
         return [_plain(item, path + (i,), doc, name, loader) for i, item in enumerate(node.value)]
     return _scalar(node, loader)
+
+
+def _merged_pairs(node: yaml.MappingNode, loader: yaml.SafeLoader, own: list) -> list | None:
+    """The ``(key, value)`` nodes a ``<<`` merge brings in, one per key.
+
+    A mapping's own keys override merged ones; between merged mappings the
+    precedence is that of PyYAML's safe loader, so a scene means what
+    ``yaml.safe_load`` reads. None when a merge names something else.
+    """
+    flat = yaml.MappingNode(node.tag, list(node.value), node.flow_style,
+                            node.start_mark, node.end_mark)
+    try:
+        loader.flatten_mapping(flat)
+    except yaml.constructor.ConstructorError:
+        return None
+    own_ids = {id(k) for k, _ in own}
+    pairs: dict = {}
+    for key_node, value_node in flat.value:  # later pairs win, as when PyYAML constructs
+        if id(key_node) not in own_ids:
+            pairs[_scalar(key_node, loader)] = (key_node, value_node)
+    return list(pairs.values())
 
 
 def _scalar(node: yaml.Node, loader: yaml.SafeLoader):
