@@ -232,18 +232,25 @@ def _check_fields(value: list) -> str | None:
 
 
 def _without_comments(text: str) -> str:
-    """``text`` with every ``!`` comment blanked out (outside strings), lines kept."""
+    """``text`` with ``!`` comments and the inside of strings blanked, offsets and lines kept.
+
+    A string may hold ``!`` or text that looks like a declaration; neither is code.
+    RAPID strings stay on one line and write a quote inside as ``""``, which
+    toggles twice here and so needs no special case.
+    """
     out = []
     for line in text.split("\n"):
+        chars = list(line)
         in_string = False
-        cut = len(line)
         for k, char in enumerate(line):
             if char == '"':
                 in_string = not in_string
-            elif char == "!" and not in_string:
-                cut = k
+            elif in_string:
+                chars[k] = " "
+            elif char == "!":
+                chars[k:] = " " * (len(line) - k)
                 break
-        out.append(line[:cut] + " " * (len(line) - cut))
+        out.append("".join(chars))
     return "\n".join(out)
 
 

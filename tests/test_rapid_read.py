@@ -1,0 +1,135 @@
+"""Reading robtargets from an existing RAPID module (scene points ``{rapid: FILE.mod}``)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from robtest.errors import SceneError
+from robtest.scene.rapid import read_robtargets, robtargets_from_text
+
+EXTAX = "[9E+09,9E+09,9E+09,9E+09,9E+09,9E+09]"
+
+# The way RobotStudio writes a module: header, mixed storage classes, comments,
+# a declaration over several lines, a robtarget inside a routine, lower-case keywords.
+STUDIO_MODULE = f"""MODULE Module1
+    ! targets taught on the cell, 2026-12-01
+    CONST robtarget Target_10:=[[500,-250,250],[0,0,1,0],[0,0,0,0],{EXTAX}];
+    VAR robtarget Target_20 := [[650.5,0,300],[0.707106781,0,0.707106781,0],[-1,0,-1,0],{EXTAX}]; ! a comment
+    PERS robtarget Target_30:=[[ 500 , 250 , 250 ],
+                              [0, 1, 0, 0],    ! pointing down
+                              [0,0,0,0],
+                              [9E9,9E9,9E9,9E9,9E9,9E9]];
+    LOCAL CONST robtarget Home:=[[0,0,1.2E3],[1,0,0,0],[0,0,0,0],{EXTAX}];
+    CONST string note := "not a robtarget ! CONST robtarget fake := [[1]];";
+    ! CONST robtarget commented_out := [[1,2,3],[1,0,0,0],[0,0,0,0],{EXTAX}];
+    const jointtarget j1 := [[0,0,0,0,30,0],{EXTAX}];
+    PROC main()
+        const robtarget local_one := [[-1,-2,-3],[0,0,0,1],[0,0,0,0],{EXTAX}];
+        MoveL Target_10, v1000, fine, tool0\\WObj:=wobj0;
+    ENDPROC
+ENDMODULE
+"""
+
+
+def test_reads_every_robtarget_with_its_line():
+    targets = robtargets_from_text(STUDIO_MODULE)
+    assert [t.name for t in targets] == ["Target_10", "Target_20", "Target_30", "Home", "local_one"]
+    assert [t.line for t in targets] == [3, 4, 5, 9, 14]
+    np.testing.assert_array_equal(targets[1].at, [650.5, 0, 300])
+    np.testing.assert_array_equal(targets[2].at, [500, 250, 250])
+    np.testing.assert_array_equal(targets[3].at, [0, 0, 1200])
+    assert targets[2].orientation == (0.0, 1.0, 0.0, 0.0)
+    assert targets[4].orientation == (0.0, 0.0, 0.0, 1.0)
+    assert abs(np.linalg.norm(targets[1].orientation) - 1) < 1e-15  # normalised
+
+
+def test_tuple_shape_is_the_agreed_one():
+    name, at, orientation, line = robtargets_from_text(STUDIO_MODULE)[0]
+    assert (name, at.shape, len(orientation), line) == ("Target_10", (3,), 4, 3)
+
+
+def test_reads_a_file_in_latin1(tmp_path):
+    path = tmp_path / "old.mod"
+    path.write_bytes(("MODULE old\n ! Bördeln\n" + STUDIO_MODULE.split("\n", 1)[1]).encode("latin-1"))
+    assert len(read_robtargets(path)) == 5
+
+
+def test_missing_file_names_it(tmp_path):
+    with pytest.raises(SceneError, match=r"nope\.mod: no such file"):
+        read_robtargets(tmp_path / "nope.mod")
+
+
+def test_a_module_without_targets_gives_none():
+    assert robtargets_from_text("MODULE m\nPROC main()\nENDPROC\nENDMODULE\n") == []
+
+
+OK = f"[[1,2,3],[1,0,0,0],[0,0,0,0],{EXTAX}]"
+
+
+@pytest.mark.parametrize(
+    "declaration, message",
+    [
+        ("VAR robtarget p;", "line 2: p: no value"),
+        ("CONST robtarget p := Offs(home, 0, 0, 100);", "line 2: p: value is not a literal robtarget"),
+        ("CONST robtarget p := home;", "line 2: p: value is not a literal robtarget"),
+        (f"CONST robtarget p := [[1,2],[1,0,0,0],[0,0,0,0],{EXTAX}];", "line 2: p: trans needs 3 numbers, got 2"),
+        (f"CONST robtarget p := [[1,2,3],[1,0,0],[0,0,0,0],{EXTAX}];", "line 2: p: rot needs 4 numbers, got 3"),
+        ("CONST robtarget p := [[1,2,3],[1,0,0,0],[0,0,0,0]];", "line 2: p: a robtarget has 4 parts"),
+        (f"CONST robtarget p := [[1,2,3],[1,0,0,0],[0,0,0],{EXTAX}];", "robconf needs 4 numbers"),
+        ("CONST robtarget p := [[1,2,3],[1,0,0,0],[0,0,0,0],[9E9]];", "extax needs 6 numbers"),
+        (f"CONST robtarget p := [[1,2,3],[2,0,0,0],[0,0,0,0],{EXTAX}];", "line 2: p: orientation .* is not a unit"),
+        (f"CONST robtarget p := [[1,2,3] [1,0,0,0],[0,0,0,0],{EXTAX}];", "line 2: p: missing ','"),
+        (f"CONST robtarget p := [[1,2,3],,[1,0,0,0],[0,0,0,0],{EXTAX}];", "misplaced ','"),
+        (f"CONST robtarget p := [[1,2,3],[1,0,0,0],[0,0,0,0],{EXTAX}]]];", "unexpected text after"),
+        (f"CONST robtarget p := [[1,2,3],[1,0,0,0],[0,0,0,0],{EXTAX};", "line 2: p: unbalanced"),
+        (f"CONST robtarget p := {OK}\nCONST num n := 1;", "line 2: robtarget declaration does not end with ';'"),
+        (f"CONST robtarget p{{2}} := [{OK},{OK}];", "line 2: p: arrays of robtargets are not read"),
+        (f"CONST robtarget := {OK};", "line 2: robtarget declaration has no valid name"),
+        (f"CONST robtarget 9p := {OK};", "line 2: robtarget declaration has no valid name"),
+    ],
+)
+def test_malformed_declarations_are_reported_with_their_line(declaration, message):
+    with pytest.raises(SceneError, match=message) as info:
+        robtargets_from_text(f"MODULE m\n{declaration}\nENDMODULE\n", source="cell.mod")
+    assert str(info.value).startswith("cell.mod: ")
+
+
+def test_multiline_problem_is_reported_where_it_is():
+    text = f"MODULE m\nCONST robtarget p := [[1,2,3],\n  [1,0,0,0],\n  [0,0,0,0],\n  [9E9,9E9,x,9E9,9E9,9E9]];\nENDMODULE\n"
+    with pytest.raises(SceneError, match="line 5: p: value is not a literal"):
+        robtargets_from_text(text)
+
+
+def test_every_problem_is_reported_at_once():
+    text = "\n".join([
+        "MODULE m",
+        "VAR robtarget a;",
+        f"CONST robtarget b := {OK};",
+        f"CONST robtarget B := {OK};",
+        "CONST robtarget c := Offs(b,0,0,1);",
+        "ENDMODULE",
+    ])
+    with pytest.raises(SceneError) as info:
+        robtargets_from_text(text)
+    problems = info.value.problems
+    assert len(problems) == 3
+    assert problems[0].startswith("line 2: a:")
+    assert problems[1].startswith("line 4: robtarget B is declared again (as b at line 3")
+    assert problems[2].startswith("line 5: c:")
+
+
+def test_scene_points_from_a_rapid_module(tmp_path):
+    """The scene loader's hook: ``points: {rapid: FILE.mod}``."""
+    from robtest.scene.load import load_scene
+
+    (tmp_path / "cell.mod").write_text(STUDIO_MODULE.replace("[0,0,1.2E3]", "[0,0,900]"), encoding="utf-8")
+    (tmp_path / "scene.yaml").write_text(
+        "robtest: 1\nname: from-rapid\nworkspace: {sphere: {center: [0, 0, 0], radius: 2000}}\n"
+        "points: {rapid: cell.mod}\n",
+        encoding="utf-8",
+    )
+    scene = load_scene(tmp_path / "scene.yaml")
+    assert scene.names == ("Target_10", "Target_20", "Target_30", "Home", "local_one")
+    np.testing.assert_array_equal(scene.points[1].at, [650.5, 0, 300])
+    assert scene.points[2].orientation == (0.0, 1.0, 0.0, 0.0)
