@@ -194,3 +194,25 @@ points: [{name: a, at: [0, 0, 500]}]
     assert scene_summary(scene) == scene_summary(reference)
     assert [z.shape.half_size.tolist() for z in scene.zones] == [[50, 50, 10], [50, 50, 20], [50, 50, 10]]
     assert [z.shape.center.tolist()[2] for z in scene.zones] == [100, 300, 100]
+
+
+@pytest.mark.parametrize(
+    "module",
+    ["load", "yamlsource", "costs"],
+)
+def test_docstring_examples_run(module):
+    import doctest
+    import importlib
+
+    mod = importlib.import_module(f"robtest.scene.{module}")
+    failures, tried = doctest.testmod(mod, raise_on_error=False)
+    assert failures == 0 and tried > 0
+
+
+def test_geometry_points_examples_run():
+    import doctest
+
+    import robtest.geometry.points as mod
+
+    failures, tried = doctest.testmod(mod, raise_on_error=False)
+    assert failures == 0 and tried > 0

@@ -31,7 +31,7 @@ def distance_cost(positions: np.ndarray) -> np.ndarray:
 
     Examples
     --------
-    >>> distance_cost(np.array([[0.0, 0, 0], [3, 4, 0]]))[0, 1]
+    >>> float(distance_cost(np.array([[0.0, 0, 0], [3, 4, 0]]))[0, 1])
     5.0
     """
     diff = positions[:, None, :] - positions[None, :, :]
