@@ -19,10 +19,10 @@ cost if larger); ``unknown`` when time runs out with nothing found.
 
 The search is deterministic; only the time limit can cut it at different
 places on different runs. With ``options.deterministic`` the budget is
-counted in explored moves (:data:`MOVES_PER_SECOND` per second of
-``time_limit_s``) so that the answer is the same on every run, the wall
-clock still stopping it at ``time_limit_s`` on a machine too slow for that
-budget. Costs are summed in float64; the path's cost is exact to a few ulps.
+counted in explored moves, ``time_limit_s * WORK_PER_SECOND / n`` of them
+(each move costs a scan of the ``n`` points for its bound), so that the
+answer is the same on every run; the wall clock still stops it at
+``time_limit_s`` on a machine too slow for that budget. Costs are summed in float64; the path's cost is exact to a few ulps.
 """
 
 from __future__ import annotations
@@ -33,12 +33,12 @@ import time
 from ..graph.model import Graph
 from .model import Progress, SearchOptions, Solution
 
-__all__ = ["solve_dfs", "MOVES_PER_SECOND"]
+__all__ = ["solve_dfs", "WORK_PER_SECOND"]
 
-#: Explored moves per second of time limit in deterministic mode: about a
-#: third of the rate measured on a 2-core 2026 machine at 15 to 100 points,
-#: so that the wall clock seldom cuts the search first.
-MOVES_PER_SECOND = 40_000
+#: Explored moves times points per second of time limit in deterministic
+#: mode: about a third of the 7e6 to 9e6 measured on a shared 2-core 2026
+#: machine from 13 to 300 points, so that the wall clock seldom cuts first.
+WORK_PER_SECOND = 2_500_000
 
 #: Explored moves between two looks at the clock.
 _CLOCK_EVERY = 512
@@ -92,7 +92,9 @@ class _Search:
         self.t0 = time.perf_counter()
         self.deadline = self.t0 + max(0.0, options.time_limit_s)
         self.move_budget = (
-            int(options.time_limit_s * MOVES_PER_SECOND) if options.deterministic else None
+            int(options.time_limit_s * WORK_PER_SECOND / max(graph.n, 1))
+            if options.deterministic
+            else None
         )
         n = graph.n
         self.n = n
