@@ -28,7 +28,8 @@ Contract:
   ``lag`` before the start is then invisible).
 - **Verdicts**: a point passes when reached, its closest approach is within
   ``max_deviation_mm`` and ``|delay| <= max_delay_s`` (early is as wrong as
-  late). Move k (from point k-1 to point k, k >= 1) passes when every sample
+  late). The first point is where the robot stands when the program starts:
+  it is judged on reach and position only (its delay is reported). Move k (from point k-1 to point k, k >= 1) passes when every sample
   counted to it is within ``max_deviation_mm`` and point k passes (move 1
   also needs point 0). The execution passes when every move does.
 """
@@ -391,7 +392,7 @@ def _reach_points(ideal: IdealTrajectory, times: np.ndarray, positions: np.ndarr
         verdicts.append(PointVerdict(
             k, name, ideal_s, observed, delay, closest, reached=True,
             position_ok=closest <= thresholds.max_deviation_mm,
-            time_ok=abs(delay) <= thresholds.max_delay_s,
+            time_ok=k == 0 or abs(delay) <= thresholds.max_delay_s,
         ))
         cursor = j
     return verdicts
