@@ -331,7 +331,7 @@ def test_bad_cost_table(case, tmp_path):
 POINT_CSV_CASES = {
     "not a number": ("name,x,y,z\na,1,2,z\n", r"pts\.csv:2: z: must be a number, got 'z'"),
     "missing column": ("name,x,y\na,1,2\n", r"pts\.csv:1: header: missing column z"),
-    "partial orientation": ("name,x,y,z,qw,qx\na,1,2,3,1,0\n", r"pts\.csv: header: orientation needs all of qw,qx,qy,qz, missing qy,qz"),
+    "partial orientation": ("name,x,y,z,qw,qx\na,1,2,3,1,0\n", r"pts\.csv:1: header: orientation needs all of qw,qx,qy,qz, missing qy,qz"),
     "bad quaternion": ("name,x,y,z,qw,qx,qy,qz\na,1,2,3,1,1,0,0\n", r"pts\.csv:2: a: quaternion .* got norm 1\.41421"),
     "duplicate name": ("name,x,y,z\na,1,2,3\nb,0,0,400\na,4,5,6\n", r"pts\.csv:4: duplicate point name 'a' \(first at .*pts\.csv:2\)"),
     "empty name": ("name,x,y,z\n,1,2,3\n", r"pts\.csv:2: name: must not be empty"),
@@ -386,3 +386,15 @@ def test_bad_merge_key(tmp_path):
     assert problems == [
         f"{tmp_path / 'scene.yaml'}:2: workspace.sphere: a merge key '<<' must name a mapping or a list of mappings"
     ]
+
+
+def test_a_point_with_a_bad_position_is_still_known_by_name(tmp_path):
+    (tmp_path / "costs.csv").write_text("from,to,cost\np1,p2,1\np2,p3,1\n")
+    data = edited(points__1__at=[0, "x", 0], search__end="p2", cost={"table": "costs.csv"})
+    problems = problems_of(data, tmp_path=tmp_path)
+    assert len(problems) == 1 and re.search(r"points\[1\]\.at\[1\]: must be a number, got 'x'", problems[0])
+
+
+def test_huge_integer_is_not_finite(tmp_path):
+    problems = problems_of(edited(clearance=10**400), tmp_path=tmp_path)
+    assert len(problems) == 1 and "clearance: must be a finite number" in problems[0]

@@ -45,9 +45,10 @@ def cost_from_table(f: Field, names: tuple, positions: np.ndarray, base_dir: Pat
     path = resolve_file(f, base_dir)
     if path is None:
         return None
-    rows = read_csv_rows(f, path, TABLE_COLUMNS)
-    if rows is None:
+    table = read_csv_rows(f, path, TABLE_COLUMNS)
+    if table is None:
         return None
+    _, rows = table
     problems = f.problems
     file = str(path)
     index = {name: i for i, name in enumerate(names)}

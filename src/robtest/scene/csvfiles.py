@@ -1,7 +1,7 @@
 """Files a scene refers to (CSV tables, RAPID modules): finding and reading them.
 
 Contract: relative names resolve against the scene file's folder;
-:func:`read_csv_rows` returns the rows of a CSV file with a header as dicts
+:func:`read_csv_rows` returns the header of a CSV file and its rows as dicts
 keyed by column name, each with its 1-based line, or None after reporting a
 missing or unreadable file, a missing header column or an unknown one (with
 a did-you-mean). Blank lines and lines starting with ``#`` are skipped.
@@ -11,13 +11,25 @@ from __future__ import annotations
 
 import csv
 import io
+from dataclasses import dataclass
 from pathlib import Path
 
 from .fields import Field, Problems, unknown_key_message
 
-__all__ = ["resolve_file", "read_text_file", "read_csv_rows", "CsvRow"]
+__all__ = ["resolve_file", "read_text_file", "read_csv_rows", "CsvRow", "CsvHeader"]
 
 CsvRow = tuple[int, dict[str, str]]
+
+
+@dataclass(frozen=True)
+class CsvHeader:
+    """The column names of a CSV file (lower case, stripped) and the header's line."""
+
+    columns: tuple[str, ...]
+    line: int
+
+    def __contains__(self, column: str) -> bool:
+        return column in self.columns
 
 
 def resolve_file(f: Field, base_dir: Path | None) -> Path | None:
@@ -51,8 +63,8 @@ def read_csv_rows(
     path: Path,
     required: tuple[str, ...],
     optional: tuple[str, ...] = (),
-) -> list[CsvRow] | None:
-    """Rows of the CSV file at ``path`` as ``(line, {column: text})``.
+) -> tuple[CsvHeader, list[CsvRow]] | None:
+    """The header and rows of the CSV file at ``path``, rows as ``(line, {column: text})``.
 
     Parameters
     ----------
@@ -66,7 +78,7 @@ def read_csv_rows(
 
     Returns
     -------
-    list of (int, dict) or None
+    (CsvHeader, list of (int, dict)) or None
         None when the file or its header is unusable (already reported).
         A row with the wrong number of fields is reported and left out.
     """
@@ -76,6 +88,7 @@ def read_csv_rows(
     problems: Problems = f.problems
     reader = csv.reader(io.StringIO(text))
     header: list[str] | None = None
+    header_line = 0
     rows: list[CsvRow] = []
     try:
         for fields in reader:
@@ -84,6 +97,7 @@ def read_csv_rows(
                 continue
             if header is None:
                 header = [x.strip().lower() for x in fields]
+                header_line = line
                 if not _header_ok(header, required, optional, problems, str(path), line):
                     return None
                 continue
@@ -99,14 +113,14 @@ def read_csv_rows(
     if header is None:
         problems.add_in_file(str(path), None, f"empty: expected a header {','.join(required)}")
         return None
-    return rows
+    return CsvHeader(tuple(header), header_line), rows
 
 
 def _header_ok(header, required, optional, problems: Problems, file: str, line: int) -> bool:
     ok = True
     for name in header:
         if name not in required and name not in optional:
-            problems.add_in_file(file, line, "header: " + unknown_key_message(name, required + optional).replace("key", "column", 1))
+            problems.add_in_file(file, line, "header: " + unknown_key_message(name, required + optional, what="column"))
             ok = False
     missing = [name for name in required if name not in header]
     if missing:

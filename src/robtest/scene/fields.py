@@ -55,7 +55,8 @@ def describe(value) -> str:
         return "a mapping"
     if isinstance(value, list):
         return f"a list of {len(value)}"
-    return repr(value)
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."  # a message, not a dump
 
 
 @dataclass
@@ -161,7 +162,10 @@ class Field:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             self.report(f"must be a number, got {describe(value)}")
             return None
-        value = float(value)
+        try:
+            value = float(value)
+        except OverflowError:  # an integer beyond any float
+            value = math.inf
         if not math.isfinite(value):
             self.report(f"must be a finite number, got {describe(self.value)}")
             return None
@@ -242,12 +246,12 @@ def did_you_mean(word, choices) -> str:
     return f" (did you mean {close[0]!r}?)" if close else ""
 
 
-def unknown_key_message(key, allowed) -> str:
+def unknown_key_message(key, allowed, what: str = "key") -> str:
     """``unknown key 'radus' (did you mean 'radius'?)``, with the allowed keys when none is close."""
     hint = did_you_mean(key, allowed)
     if hint:
-        return f"unknown key {str(key)!r}{hint}"
-    return f"unknown key {str(key)!r} (allowed: {', '.join(map(str, allowed))})"
+        return f"unknown {what} {str(key)!r}{hint}"
+    return f"unknown {what} {str(key)!r} (allowed: {', '.join(map(str, allowed))})"
 
 
 def format_number(value: float) -> str:

@@ -204,6 +204,7 @@ def _parse_zones(f: Field) -> list[Zone]:
 
 def _check_placement(entries: list[PointEntry], workspace, zones: list[Zone], clearance) -> None:
     """Report each point outside the workspace, inside a zone or within ``clearance`` of one."""
+    entries = [e for e in entries if e.usable]
     if not entries:
         return
     positions = np.stack([e.point.at for e in entries])

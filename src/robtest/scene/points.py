@@ -34,14 +34,22 @@ _RAPID_LINE = re.compile(r"^line (\d+): (.*)$", re.DOTALL)
 
 @dataclass
 class PointEntry:
-    """A point with where it was written: ``report(message)`` adds a problem there."""
+    """A point with where it was written: ``report(message)`` adds a problem there.
+
+    ``usable`` is False when the point has a name but a bad position or
+    orientation (already reported): its name still counts, so that a cost
+    table or ``search.start`` naming it is not reported as well.
+    """
 
     point: Point
     where: str
     report: Callable[[str], None]
+    usable: bool = True
 
 
 PointSource = Callable[[Field, "Path | None"], "list[PointEntry] | None"]
+
+_NOWHERE = np.full(3, np.nan)
 
 
 def points_from_list(f: Field) -> list[PointEntry]:
@@ -53,11 +61,11 @@ def points_from_list(f: Field) -> list[PointEntry]:
         name = item.at("name").text()
         at = item.at("at").vector()
         orientation = item.at("orientation").quaternion(default=None)
-        if name is None or at is None or (orientation is None and "orientation" in item.value):
+        if name is None:
             continue
-        entries.append(
-            PointEntry(Point(name, at, orientation), format_path(item.path), item.report)
-        )
+        usable = at is not None and (orientation is not None or "orientation" not in item.value)
+        point = Point(name, at if usable else _NOWHERE, orientation)
+        entries.append(PointEntry(point, format_path(item.path), item.report, usable))
     return entries
 
 
@@ -66,16 +74,19 @@ def points_from_csv(f: Field, base_dir: Path | None) -> list[PointEntry] | None:
     path = resolve_file(f, base_dir)
     if path is None:
         return None
-    rows = read_csv_rows(f, path, CSV_POSITION, CSV_ORIENTATION)
-    if rows is None:
+    table = read_csv_rows(f, path, CSV_POSITION, CSV_ORIENTATION)
+    if table is None:
         return None
+    header, rows = table
     problems = f.problems
     file = str(path)
-    if rows and any(c in rows[0][1] for c in CSV_ORIENTATION):
-        missing = [c for c in CSV_ORIENTATION if c not in rows[0][1]]
-        if missing:
-            problems.add_in_file(file, None, f"header: orientation needs all of qw,qx,qy,qz, missing {','.join(missing)}")
-            return None
+    oriented = [c for c in CSV_ORIENTATION if c in header]
+    if oriented and len(oriented) != len(CSV_ORIENTATION):
+        missing = [c for c in CSV_ORIENTATION if c not in header]
+        problems.add_in_file(
+            file, header.line, f"header: orientation needs all of qw,qx,qy,qz, missing {','.join(missing)}"
+        )
+        return None
     entries = []
     for line, row in rows:
         def report(message, line=line):
@@ -87,16 +98,13 @@ def points_from_csv(f: Field, base_dir: Path | None) -> list[PointEntry] | None:
             continue
         at = _csv_numbers(row, ("x", "y", "z"), report)
         orientation = None
-        if "qw" in row and any(row[c] for c in CSV_ORIENTATION):
+        usable = at is not None
+        if oriented and any(row[c] for c in CSV_ORIENTATION):
             q = _csv_numbers(row, CSV_ORIENTATION, report)
-            if q is None:
-                continue
-            orientation = checked_quaternion(q, lambda m: report(f"{name}: {m}"))
-            if orientation is None:
-                continue
-        if at is None:
-            continue
-        entries.append(PointEntry(Point(name, at, orientation), f"{file}:{line}", report))
+            orientation = None if q is None else checked_quaternion(q, lambda m: report(f"{name}: {m}"))
+            usable = usable and orientation is not None
+        point = Point(name, at if usable else _NOWHERE, orientation)
+        entries.append(PointEntry(point, f"{file}:{line}", report, usable))
     return entries
 
 
