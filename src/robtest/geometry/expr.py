@@ -28,6 +28,10 @@ is undefined (``sqrt`` of a negative number, division by zero) gives NaN, and
 contractors, where such points are outside the function's domain. Either way
 an undefined point is not in the region.
 
+:meth:`Expr.domain_conditions` lists where each sub-expression must lie for
+the whole to be defined (the argument of ``sqrt`` >= 0, a divisor != 0, ...),
+so that a solver can reason about the undefined points too.
+
 Every syntax error is an :class:`ExpressionError` carrying the 1-based column
 of the offending character (``col 12: expected ')'``), so that a scene loader
 can prefix its own location.
@@ -54,6 +58,7 @@ __all__ = [
     "BinaryOp",
     "Power",
     "Call",
+    "DomainCondition",
     "Inequality",
     "FUNCTIONS",
     "VARIABLES",
@@ -112,6 +117,18 @@ FUNCTIONS: dict[str, Function] = {
 
 # ----------------------------------------------------------------- the tree
 
+@dataclass(frozen=True)
+class DomainCondition:
+    """For an expression to be defined, ``expr`` must be ``kind``.
+
+    ``kind`` is ``"nonnegative"`` (>= 0), ``"positive"`` (> 0) or
+    ``"nonzero"``.
+    """
+
+    expr: "Expr"
+    kind: str
+
+
 class Expr:
     """A node of an expression tree.
 
@@ -125,6 +142,27 @@ class Expr:
     def variables(self) -> frozenset[str]:
         """The coordinates the expression depends on."""
         raise NotImplementedError
+
+    def children(self) -> tuple["Expr", ...]:
+        return ()
+
+    def own_conditions(self) -> tuple[DomainCondition, ...]:
+        """What this node alone needs of its operands to be defined."""
+        return ()
+
+    def domain_conditions(self) -> tuple[DomainCondition, ...]:
+        """Every condition, over the whole tree, for the expression to be defined.
+
+        Examples
+        --------
+        >>> [(str(c.expr), c.kind) for c in parse_expression("sqrt(x) / y").domain_conditions()]
+        [('x', 'nonnegative'), ('y', 'nonzero')]
+        """
+        out: list[DomainCondition] = []
+        for child in self.children():
+            out.extend(child.domain_conditions())
+        out.extend(self.own_conditions())
+        return tuple(out)
 
 
 @dataclass(frozen=True)
@@ -174,6 +212,9 @@ class Negate(Expr):
     def variables(self):
         return self.operand.variables()
 
+    def children(self):
+        return (self.operand,)
+
     def evaluate(self, coords):
         return -self.operand.evaluate(coords)
 
@@ -199,6 +240,12 @@ class BinaryOp(Expr):
 
     def variables(self):
         return self.left.variables() | self.right.variables()
+
+    def children(self):
+        return (self.left, self.right)
+
+    def own_conditions(self):
+        return (DomainCondition(self.right, "nonzero"),) if self.op == "/" else ()
 
     def evaluate(self, coords):
         u = self.left.evaluate(coords)
@@ -239,6 +286,15 @@ class Power(Expr):
 
     def variables(self):
         return self.base.variables()
+
+    def children(self):
+        return (self.base,)
+
+    def own_conditions(self):
+        if self.integral:
+            return (DomainCondition(self.base, "nonzero"),) if self.exponent < 0 else ()
+        kind = "nonnegative" if self.exponent > 0 else "positive"
+        return (DomainCondition(self.base, kind),)
 
     def evaluate(self, coords):
         u = np.asarray(self.base.evaluate(coords), dtype=float)
@@ -282,6 +338,12 @@ class Call(Expr):
         for arg in self.args:
             out |= arg.variables()
         return out
+
+    def children(self):
+        return self.args
+
+    def own_conditions(self):
+        return (DomainCondition(self.args[0], "nonnegative"),) if self.name == "sqrt" else ()
 
     def evaluate(self, coords):
         with np.errstate(over="ignore", invalid="ignore"):

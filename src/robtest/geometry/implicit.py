@@ -77,6 +77,21 @@ class RefutationLimits:
 DEFAULT_LIMITS = RefutationLimits()
 
 
+#: The closure of the set where a domain condition fails, by kind.
+_VIOLATION = {
+    "nonnegative": codac.Interval(-codac.oo, 0.0),  # u < 0
+    "positive": codac.Interval(-codac.oo, 0.0),  # u <= 0
+    "nonzero": codac.Interval(0.0, 0.0),  # u == 0
+}
+
+
+def _scalar(expression, v):
+    """A codac expression of ``v`` even when ``expression`` folded to a constant."""
+    if isinstance(expression, codac.Interval):
+        return expression + 0.0 * v[0]
+    return expression
+
+
 def _open_bound(strict: bool) -> float:
     # g < 0 is proved by an upper bound below zero: the largest such bound.
     return codac.prev_float(0.0) if strict else 0.0
@@ -125,13 +140,25 @@ class ImplicitRegion:
         self._zone_ctc = codac.CtcInverse(self._zone_f, codac.IntervalVector(zone_closed))
         self._zone_inner = codac.IntervalVector(zone_inner)
 
-        # Workspace: some g_i > 0, or undefined (the box is handled exactly
-        # outside codac: it is convex). NotIn keeps the points where F is
-        # undefined, which are outside the region.
+        # Workspace: outside is the union of "g_i >= 0" (the closure of
+        # g_i > 0) and of the points where some expression is undefined
+        # (the box is handled exactly outside codac: it is convex).
+        # CtcInverseNotIn would express this in one contractor, but measured
+        # on codac 2.1.2 it does not contract through pow at all.
         self._space_f = codac.AnalyticFunction([v], codac.vec(*g))
-        inside = codac.IntervalVector([[-codac.oo, _open_bound(s)] for s in strict])
-        self._space_ctc = codac.CtcInverseNotIn(self._space_f, inside)
-        self._space_inside = codac.IntervalVector([[-codac.oo, 0.0]] * k)
+        self._space_inside = codac.IntervalVector(
+            [[-codac.oo, _open_bound(s)] for s in strict]
+        )
+        self._space_parts = [
+            codac.CtcInverse(codac.AnalyticFunction([v], gi), codac.Interval(0.0, codac.oo))
+            for gi in g
+        ]
+        for ineq in self.inequalities:
+            for condition in ineq.nonpositive().domain_conditions():
+                violated = _VIOLATION[condition.kind]
+                u = codac.AnalyticFunction([v], _scalar(condition.expr.to_codac(coords), v))
+                self._space_parts.append(codac.CtcInverse(u, violated))
+        self._space_ctc = codac.CtcUnion(self._space_parts)
 
     # ------------------------------------------------------------ numpy side
 
