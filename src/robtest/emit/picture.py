@@ -62,7 +62,7 @@ def plan_picture(scene: Scene, graph: Graph, plan: Plan) -> bytes:
 
     with matplotlib.style.context("default"):
         figure = Figure(figsize=FIGURE_SIZE_IN, dpi=DPI)
-        grid = figure.add_gridspec(2, 2, width_ratios=(1.25, 1.0), left=0.0, right=0.97,
+        grid = figure.add_gridspec(2, 2, width_ratios=(1.3, 1.0), left=0.0, right=0.97,
                                    bottom=0.13, top=0.92, wspace=0.05, hspace=0.3)
         view = figure.add_subplot(grid[:, 0], projection="3d")
         _draw_3d(view, scene, graph, plan)
@@ -252,21 +252,22 @@ def _draw_3d(ax, scene: Scene, graph: Graph, plan: Plan) -> None:
     positions = graph.positions.reshape(-1, 3)
     ax.scatter(*positions.T, s=14, color="black", depthshade=False)
     labels = _point_labels(plan, graph.names)
+    visited = set(plan.path)
     for name, p in zip(graph.names, positions):
-        ax.text(*p, "  " + labels[name], fontsize=7)
+        # the order is in the labels (numbers at move midpoints pile up where moves cross)
+        on_path = name in visited
+        ax.text(*p, "  " + labels[name], fontsize=8 if on_path else 7,
+                color=_TRAJECTORY_COLOUR if on_path else "black",
+                fontweight="bold" if on_path else "normal")
     path = _trajectory(plan)
     if len(path):
         ax.plot(*path.T, color=_TRAJECTORY_COLOUR, linewidth=2.6)
         ax.scatter(*path[0], s=70, color="limegreen", edgecolors="black", depthshade=False, zorder=5)
-        for k in range(1, len(path)):
-            middle = (path[k - 1] + path[k]) / 2
-            ax.text(*middle, str(k), color="white", fontsize=7, ha="center", va="center",
-                    bbox=dict(boxstyle="circle,pad=0.2", fc=_TRAJECTORY_COLOUR, ec="none"))
     low, high = _bounds(scene, graph)
     ax.set_xlim(low[0], high[0])
     ax.set_ylim(low[1], high[1])
     ax.set_zlim(low[2], high[2])
-    ax.set_box_aspect(tuple(high - low))
+    ax.set_box_aspect(tuple(high - low), zoom=1.2)
     ax.view_init(elev=22, azim=-58)
     ax.set_xlabel("x (mm)")
     ax.set_ylabel("y (mm)")
@@ -332,6 +333,6 @@ def _legend_handles(scene: Scene) -> list:
         handles.append(Patch(fc=_zone_colour(k), alpha=0.5, ec=_zone_colour(k),
                              label=f"{zone.name} ({kind})", ls="--" if kind == "implicit" else "-"))
     handles.append(Line2D([], [], color=_MOVE_COLOUR, lw=0.8, label="reachable move"))
-    handles.append(Line2D([], [], color=_TRAJECTORY_COLOUR, lw=2.6, label="trajectory (moves numbered)"))
+    handles.append(Line2D([], [], color=_TRAJECTORY_COLOUR, lw=2.6, label="trajectory ([k]: k-th point visited)"))
     handles.append(Line2D([], [], marker="o", ls="none", mfc="limegreen", mec="black", label="start"))
     return handles
