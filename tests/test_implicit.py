@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import doctest
 import zlib
 
@@ -21,7 +22,10 @@ from robtest.geometry.implicit import (
 from robtest.geometry.frames import matrix_from_quaternion
 from robtest.geometry.segments import segment_distance
 from robtest.geometry.status import BLOCKED, FREE, UNDECIDED
-from robtest.scene.model import Box, Capsule, Cylinder, Implicit, Sphere
+from robtest.bench.instances import random_scene
+from robtest.graph.build import build_graph
+from robtest.scene.load import scene_from_dict
+from robtest.scene.model import Box, Capsule, Cylinder, Implicit, Scene, Sphere, Zone
 
 # Pairs whose closed-form distance is this close to the clearance are
 # tangent for practical purposes: the two methods may rightly differ there.
@@ -345,3 +349,49 @@ def test_compiled_once_per_shape():
 def test_docstring_examples():
     failures, tried = doctest.testmod(implicit, raise_on_error=False)[:2]
     assert tried > 0 and failures == 0
+
+
+# ------------------------------------------------ the whole graph
+
+
+def implicit_twin(scene: Scene) -> Scene:
+    """The same scene with the workspace and every zone written as inequalities."""
+    ws = scene.workspace
+    c = ws.center
+    workspace = Implicit(
+        (f"(x - {num(c[0])})^2 + (y - {num(c[1])})^2 + (z - {num(c[2])})^2 <= {num(ws.radius)}^2",)
+    )
+    kinds = {Sphere: "sphere", Box: "box", Capsule: "capsule", Cylinder: "cylinder"}
+    zones = tuple(
+        Zone(z.name, AS_INEQUALITIES[kinds[type(z.shape)]](z.shape, scene.clearance))
+        for z in scene.zones
+    )
+    return dataclasses.replace(scene, workspace=workspace, zones=zones)
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_random_scene_written_as_inequalities_gives_the_same_graph(seed):
+    scene = scene_from_dict(random_scene(n_points=40, n_zones=6, seed=seed))
+    closed = build_graph(scene)
+    twin = build_graph(implicit_twin(scene))
+
+    # pairs where some blocker's verdict is within the tangency margin are left out
+    n = scene.positions.shape[0]
+    i, j = np.triu_indices(n, 1)
+    a, b = scene.positions[i], scene.positions[j]
+    robust = np.ones(len(i), dtype=bool)
+    for zone in scene.zones:
+        surely_blocked, surely_free = robust_verdicts(zone.shape, a, b, scene.clearance)
+        robust &= surely_blocked | surely_free
+    assert robust.mean() > 0.95
+    np.testing.assert_array_equal(twin.blocked_by[i[robust], j[robust]], closed.blocked_by[i[robust], j[robust]])
+    np.testing.assert_array_equal(twin.blocked_by[j[robust], i[robust]], closed.blocked_by[j[robust], i[robust]])
+    assert 0.2 < closed.density < 0.95
+
+    methods = {s.name: s.method for s in twin.zone_stats}
+    assert set(methods.values()) == {"interval"}
+    blocked_counts = closed.blocked_counts()
+    assert sum(blocked_counts[z.name] for z in scene.zones) > 20
+    for stats in twin.zone_stats:
+        assert stats.free + stats.blocked + stats.undecided > 0
+        assert stats.time_s > 0
