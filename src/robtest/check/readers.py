@@ -20,7 +20,8 @@ Formats (:data:`LOG_FORMATS`):
   ``timestamp`` column (s) and ``actual_TCP_pose_0`` .. ``_2`` (m); other
   columns are ignored.
 
-``auto`` picks ``rtde`` when its columns are in the header, else ``csv``.
+``auto`` picks ``rtde`` when the header has ``timestamp`` and an
+``actual_TCP_pose_`` column, else ``csv``.
 """
 
 from __future__ import annotations
@@ -129,7 +130,8 @@ def _guess_delimiter(header: str) -> str | None:
 
 def _detect(header: str) -> str:
     names = set(_split(header, _guess_delimiter(header)))
-    if RTDE_TIME in names and names.issuperset(RTDE_POSITION):
+    # Any pose column is enough to call it RTDE: a missing one is then named as such.
+    if RTDE_TIME in names and any(n.startswith("actual_TCP_pose_") for n in names):
         return "rtde"
     return "csv"
 
