@@ -1,0 +1,128 @@
+"""The ``implicit`` kind in scene files: loading, located errors, placement checks."""
+
+from __future__ import annotations
+
+import re
+import textwrap
+
+import numpy as np
+import pytest
+
+from robtest.errors import SceneError
+from robtest.scene import load_scene, scene_from_dict
+from robtest.scene.model import Implicit
+
+TANK = "(x/300)^2 + (y/200)^2 + ((z-400)/100)^2 <= 1"
+
+
+def scene_data(zone_spec=None, workspace=None, points=None) -> dict:
+    return {
+        "robtest": 1,
+        "name": "implicit-cell",
+        "workspace": workspace or {"sphere": {"center": [0, 0, 0], "radius": 1000}},
+        "zones": [{"name": "tank", "implicit": zone_spec}] if zone_spec is not None else [],
+        "points": points
+        or [{"name": "p1", "at": [-500, 0, 400]}, {"name": "p2", "at": [500, 0, 400]}],
+    }
+
+
+def problems_of(data) -> list[str]:
+    with pytest.raises(SceneError) as info:
+        scene_from_dict(data)
+    return info.value.problems
+
+
+def test_implicit_zone_and_workspace_load(tmp_path):
+    path = tmp_path / "cell.yaml"
+    path.write_text(
+        textwrap.dedent(
+            f"""\
+            robtest: 1
+            name: tank-cell
+            workspace:
+              implicit:
+                inequalities: ["x^2 + y^2 + z^2 <= 1000^2", "z >= -100"]
+            zones:
+              - name: tank
+                implicit:
+                  inequalities: ["{TANK}"]
+                  box: [[-300, 300], [-200, 200], [300, 500]]
+            points:
+              - {{name: p1, at: [-500, 0, 400]}}
+              - {{name: p2, at: [500, 0, 400]}}
+            """
+        )
+    )
+    scene = load_scene(path)
+    assert isinstance(scene.workspace, Implicit)
+    assert scene.workspace.inequalities == ("x^2 + y^2 + z^2 <= 1000^2", "z >= -100")
+    assert scene.workspace.box is None
+    tank = scene.zones[0].shape
+    assert tank.inequalities == (TANK,)
+    np.testing.assert_array_equal(tank.box, [[-300, 300], [-200, 200], [300, 500]])
+
+
+def test_syntax_error_names_the_inequality_line_and_column(tmp_path):
+    path = tmp_path / "bad.yaml"
+    path.write_text(
+        textwrap.dedent(
+            """\
+            robtest: 1
+            workspace: {sphere: {center: [0, 0, 0], radius: 1000}}
+            zones:
+              - name: tank
+                implicit:
+                  inequalities:
+                    - "x^2 + y^2 <= 100^2"
+                    - "sqrt(x^2 + y^2 <= 1"
+            points: [{name: p1, at: [500, 0, 0]}]
+            """
+        )
+    )
+    with pytest.raises(SceneError) as info:
+        load_scene(path)
+    assert info.value.problems == [
+        f"{path}:8: zones[0].implicit.inequalities[1]: col 16: expected ')', found '<='"
+    ]
+
+
+@pytest.mark.parametrize(
+    "spec, message",
+    [
+        ({"inequalities": []}, r"zones\[0\]\.implicit\.inequalities: must be a non-empty list"),
+        ({"inequalities": TANK}, r"zones\[0\]\.implicit\.inequalities: must be a non-empty list"),
+        ({"inequalities": [3]}, r"zones\[0\]\.implicit\.inequalities\[0\]: must be a string"),
+        ({"inequalities": ["x <= 1 <= 2"]}, r"inequalities\[0\]: col 8: only one comparison"),
+        ({"inequalities": ["1 <= 2"]}, r"inequalities\[0\]: col 1: the inequality does not depend"),
+        ({}, r"zones\[0\]\.implicit\.inequalities: required, missing"),
+        ({"inequalities": [TANK], "bxo": 1}, r"zones\[0\]\.implicit\.bxo: unknown key.*'box'"),
+        ({"inequalities": [TANK], "box": [[0, 1], [0, 1]]}, r"implicit\.box: must be a list of 3"),
+        ({"inequalities": [TANK], "box": [[0, 1], [0, 1], [0]]}, r"implicit\.box\[2\]: must be a list of 2"),
+        ({"inequalities": [TANK], "box": [[0, 1], [2, 1], [0, 1]]}, r"implicit\.box\[1\]: low must be < high"),
+    ],
+)
+def test_bad_implicit_zone_is_located(spec, message):
+    problems = problems_of(scene_data(spec))
+    assert len(problems) == 1, problems
+    assert re.search(message, problems[0]), problems[0]
+
+
+def test_every_bad_inequality_is_reported_at_once():
+    problems = problems_of(scene_data({"inequalities": ["x +", "(y", "z <= 1"]}))
+    assert [p.split(":")[0] for p in problems] == [
+        "zones[0].implicit.inequalities[0]",
+        "zones[0].implicit.inequalities[1]",
+    ]
+
+
+def test_point_inside_an_implicit_zone_is_reported():
+    points = [{"name": "p1", "at": [-500, 0, 400]}, {"name": "inside", "at": [0, 0, 400]}]
+    problems = problems_of(scene_data({"inequalities": [TANK]}, points=points))
+    assert problems == ["points[1]: point 'inside' is inside zone 'tank'"]
+
+
+def test_point_outside_an_implicit_workspace_is_reported():
+    workspace = {"implicit": {"inequalities": ["x^2 + y^2 + z^2 <= 1000^2", "z >= 0"]}}
+    points = [{"name": "p1", "at": [-500, 0, 400]}, {"name": "low", "at": [0, 0, -10]}]
+    problems = problems_of(scene_data(workspace=workspace, points=points))
+    assert problems == ["points[1]: point 'low' is outside the workspace"]
