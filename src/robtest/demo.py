@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Callable
 
 from .emit import EMITTERS
-from .emit.outputs import plan_outputs, write_output_dir
+from .emit.outputs import check_output_dir, output_names, plan_outputs, write_output_dir
 from .graph.model import Graph
 from .plan import Plan, plan_scene
 from .scene.model import Scene
@@ -49,6 +49,12 @@ def load_example(run: DemoRun) -> list[str]:
     scene = run.scene
     return [f"scene      {scene.name}: {len(scene.points)} points, {len(scene.zones)} zones "
             f"({', '.join(z.name for z in scene.zones)}), clearance {scene.clearance:g} mm"]
+
+
+def check_output_folder(run: DemoRun) -> list[str]:
+    """Refuse at once, not after the search, when the folder holds files of the user's."""
+    check_output_dir(run.out_dir, output_names(run.scene.program.module, tuple(EMITTERS)), run.force)
+    return []
 
 
 def build_reachability_graph(run: DemoRun) -> list[str]:
@@ -85,6 +91,7 @@ def write_files(run: DemoRun) -> list[str]:
 #: The demo, in order: (what it does, step).
 STEPS: list[tuple[str, Callable[[DemoRun], list[str]]]] = [
     ("load the bundled cell", load_example),
+    ("check the output folder", check_output_folder),
     ("build the reachability graph", build_reachability_graph),
     ("search the trajectory of maximum cost", search_trajectory),
     ("write programs, graph and picture", write_files),

@@ -1,0 +1,88 @@
+"""``robtest demo``: the bundled cell end to end, its files, reruns and refusals."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from robtest.cli import main
+from robtest.demo import STEPS, run_demo
+from robtest.emit.outputs import MANIFEST_NAME
+from robtest.plan import plan_from_dict
+from robtest.scene.rapid import read_robtargets
+from robtest.solve import SearchOptions
+from robtest.solve.validate import check_path
+
+from test_emit_rapid import move_targets, structure_problems
+
+EXPECTED_FILES = {"plan.json", "graph.json", "cell_stress.mod", "cell_stress.script", "plan.png"}
+
+
+@pytest.fixture(scope="module")
+def demo(tmp_path_factory):
+    out = tmp_path_factory.mktemp("demo") / "robtest-demo"
+    lines: list[str] = []
+    run = run_demo(out, echo=lines.append)
+    return run, out, lines
+
+
+def test_demo_writes_every_file_and_says_so(demo):
+    run, out, lines = demo
+    assert {p.name for p in out.iterdir()} == EXPECTED_FILES | {MANIFEST_NAME}
+    wrote = [line.split()[-1] for line in lines if line.startswith("wrote")]
+    assert {p.split("/")[-1] for p in wrote} == EXPECTED_FILES
+    assert lines[0].startswith("scene      cell: 14 points, 5 zones")
+
+
+def test_demo_trajectory_is_valid_in_its_graph(demo):
+    run, out, _ = demo
+    plan = plan_from_dict(json.loads((out / "plan.json").read_text()))
+    assert plan.status in ("optimal", "feasible") and len(plan.path) >= 2
+    graph = run.graph
+    path = [graph.index(n) for n in plan.path]
+    options = SearchOptions(start=graph.index(run.scene.search.start))
+    assert check_path(graph, path, options) == pytest.approx(plan.cost, abs=1e-3 * len(path))
+
+
+def test_demo_programs_follow_the_trajectory(demo):
+    run, out, _ = demo
+    module = (out / "cell_stress.mod").read_text()
+    assert structure_problems(module, "tool0") == []
+    assert move_targets(module) == list(run.plan.path)
+    assert [t.name for t in read_robtargets(out / "cell_stress.mod")] == list(dict.fromkeys(run.plan.path))
+    script = (out / "cell_stress.script").read_text()
+    assert script.count("movel(") == len(run.plan.path)
+
+
+def test_demo_reruns_over_its_own_files(demo, tmp_path):
+    _, out, _ = demo
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    assert main(["demo", "-o", str(out)]) == 0
+    after = {p.name: p.read_bytes() for p in out.iterdir()}
+    assert after.keys() == before.keys()
+    # deterministic search and zeroed timings: the same bytes, picture included
+    assert after == before
+
+
+def test_demo_refuses_a_users_file(tmp_path, capsys):
+    out = tmp_path / "robtest-demo"
+    out.mkdir()
+    (out / "cell_stress.mod").write_text("MODULE mine\nENDMODULE\n")
+    assert main(["demo", "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "cell_stress.mod" in err and "--force" in err and "Traceback" not in err
+    assert [p.name for p in out.iterdir()] == ["cell_stress.mod"]
+    assert main(["demo", "-o", str(out), "--force"]) == 0
+    assert (out / "cell_stress.mod").read_text().startswith("MODULE cell_stress")
+
+
+def test_steps_are_a_plain_list_others_can_extend():
+    assert [what for what, _ in STEPS][:5] == [
+        "load the bundled cell",
+        "check the output folder",
+        "build the reachability graph",
+        "search the trajectory of maximum cost",
+        "write programs, graph and picture",
+    ]
+    assert all(callable(step) for _, step in STEPS)
