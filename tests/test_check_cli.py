@@ -1,0 +1,175 @@
+"""``robtest simulate`` and ``robtest check`` from the command line."""
+
+import json
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xmlschema
+from PIL import Image
+
+from robtest.cli import main
+
+DATA = Path(__file__).parent / "data"
+PLAN = str(DATA / "logs" / "plan-square.json")
+SCHEMA = xmlschema.XMLSchema(str(DATA / "junit-jenkins.xsd"))
+
+
+def simulate_log(tmp_path, *faults, name="log.csv", seed=0):
+    out = tmp_path / name
+    args = ["simulate", PLAN, "-o", str(out), "--seed", str(seed)]
+    for fault in faults:
+        args += ["--fault", fault]
+    assert main(args) == 0
+    return out
+
+
+def test_simulate_writes_the_log_check_reads_without_options(tmp_path, capsys):
+    log = simulate_log(tmp_path)
+    assert log.read_text().splitlines()[0] == "t,x,y,z"
+    assert "391 samples over 3.900 s (faults: none; seed 0)" in capsys.readouterr().out
+    assert main(["check", PLAN, str(log)]) == 0
+    out = capsys.readouterr().out
+    assert "PASS: all 4 moves within the thresholds" in out
+
+
+def test_simulate_is_deterministic(tmp_path):
+    a = simulate_log(tmp_path, "noise:0.3", "lag:0.1", name="a.csv", seed=4)
+    b = simulate_log(tmp_path, "lag:0.1", "noise:0.3", name="b.csv", seed=4)
+    assert a.read_bytes() == b.read_bytes()  # the order of --fault does not matter
+
+
+def test_check_fails_with_exit_1_and_names_the_move(tmp_path, capsys):
+    log = simulate_log(tmp_path, "miss:2")
+    capsys.readouterr()
+    assert main(["check", PLAN, str(log)]) == 1
+    out = capsys.readouterr().out
+    assert "move 2 (p20 -> p30): point p30 never reached" in out
+    assert "FAIL: 3 of 4 moves failed" in out
+
+
+def test_thresholds_from_the_plan_and_from_the_command_line(tmp_path, capsys):
+    log = simulate_log(tmp_path, "offset:3")
+    loose = json.loads(Path(PLAN).read_text())
+    loose["check"] = {"max_deviation": 5.0, "max_delay": 0.2}
+    loose_plan = tmp_path / "loose.json"
+    loose_plan.write_text(json.dumps(loose))
+    assert main(["check", str(loose_plan), str(log)]) == 0
+    assert main(["check", str(loose_plan), str(log), "--max-deviation", "1"]) == 1
+    assert "deviation 1 mm, delay 0.2 s" in capsys.readouterr().out
+
+
+def test_junit_validates_against_the_jenkins_schema(tmp_path):
+    log = simulate_log(tmp_path, "overshoot:3")
+    junit = tmp_path / "report.xml"
+    assert main(["check", PLAN, str(log), "--junit", str(junit)]) == 1
+    SCHEMA.validate(str(junit))
+    root = SCHEMA.to_dict(str(junit))
+    suite = root["testsuite"][0]
+    assert suite["@tests"] == "4" and suite["@failures"] == "3"
+    cases = suite["testcase"]
+    assert [c["@name"] for c in cases] == [
+        "move 1: p10 -> p20", "move 2: p20 -> p30", "move 3: p30 -> p40", "move 4: p40 -> p50"]
+    assert "failure" not in cases[0]
+    assert cases[1]["failure"][0]["@message"].startswith("deviation 3.000 mm")
+
+
+def test_junit_of_a_passing_run_is_valid_and_has_no_failure(tmp_path):
+    junit = tmp_path / "ok.xml"
+    assert main(["check", PLAN, str(simulate_log(tmp_path)), "--junit", str(junit)]) == 0
+    SCHEMA.validate(str(junit))
+    assert "<failure" not in junit.read_text()
+
+
+def test_the_schema_rejects_what_jenkins_would():
+    assert not SCHEMA.is_valid('<testsuites><testsuite name="s" tests="1"/></testsuites>')
+    assert not SCHEMA.is_valid('<testsuites><testsuite name="s" tests="1" failures="0" '
+                               'errors="0"><testcase classname="c"/></testsuite></testsuites>')
+
+
+def test_plot_is_deterministic_and_shows_both_paths(tmp_path):
+    log = simulate_log(tmp_path, "miss:2")
+    first, second = tmp_path / "a.png", tmp_path / "b.png"
+    assert main(["check", PLAN, str(log), "--plot", str(first)]) == 1
+    assert main(["check", PLAN, str(log), "--plot", str(second)]) == 1
+    assert first.read_bytes() == second.read_bytes()
+    image = np.asarray(Image.open(first).convert("RGB")).reshape(-1, 3).astype(int)
+    assert Image.open(first).size == (1200, 500)
+
+    def share(rgb):
+        return np.mean(np.abs(image - rgb).sum(axis=1) < 40)
+
+    assert share((31, 119, 180)) > 0.001   # tab:blue, the ideal path
+    assert share((255, 127, 14)) > 0.001   # tab:orange, the observed path and deviation
+
+
+def test_json_report(tmp_path):
+    out = tmp_path / "report.json"
+    assert main(["check", PLAN, str(simulate_log(tmp_path, "lag:0.3")), "--json", str(out)]) == 1
+    data = json.loads(out.read_text())
+    assert data["passed"] is False
+    assert [p["delay_s"] > 0.25 for p in data["points"]] == [False, True, True, True, True]
+
+
+def test_generic_csv_options_read_what_rtde_reads(tmp_path):
+    generic, rtde = tmp_path / "generic.json", tmp_path / "rtde.json"
+    args = ["check", PLAN, str(DATA / "logs" / "generic-semicolon-m-ms.csv"),
+            "--time-column", "time_ms", "--columns", "X_m,Y_m,Z_m", "--length-unit", "m",
+            "--time-unit", "ms", "--delimiter", ";", "--json", str(generic)]
+    # Both files hold the same excerpt of the first move: later points are never reached.
+    assert main(args) == 1
+    assert main(["check", PLAN, str(DATA / "logs" / "ur-rtde-record.csv"),
+                 "--json", str(rtde)]) == 1
+    a, b = json.loads(generic.read_text()), json.loads(rtde.read_text())
+    assert a.pop("log").endswith("generic-semicolon-m-ms.csv")
+    assert b.pop("log").endswith("ur-rtde-record.csv")
+    assert a == b
+    assert [p["reached"] for p in a["points"]] == [True, False, False, False, False]
+
+
+@pytest.mark.parametrize("log_text, message", [
+    ("t,x,y\n0,0,0\n", r"log.csv:1: missing column\(s\) z"),
+    ("t,x,y,z\n0,0,0,0\n0.01,zz,0,0\n", "log.csv:3: column x: not a number: 'zz'"),
+    ("t,x,y,z\n0.02,0,0,0\n0.01,0,0,0\n", "log.csv:3: time 0.01 is not after 0.02"),
+])
+def test_bad_log_exits_2_with_the_line_and_writes_nothing(tmp_path, capsys, log_text, message):
+    log = tmp_path / "log.csv"
+    log.write_text(log_text)
+    junit, report = tmp_path / "j.xml", tmp_path / "r.json"
+    code = main(["check", PLAN, str(log), "--junit", str(junit), "--json", str(report)])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert re.search(message, err)
+    assert "Traceback" not in err
+    assert not junit.exists() and not report.exists()
+
+
+def test_bad_plan_file_exits_2(tmp_path, capsys):
+    bad = tmp_path / "plan.json"
+    bad.write_text('{"robtest": 1, "status": "optimal", "waypoints": [{"name": "a"}]}')
+    log = simulate_log(tmp_path)
+    assert main(["check", str(bad), str(log)]) == 2
+    assert "waypoints[0].at: missing" in capsys.readouterr().err
+    assert main(["simulate", str(tmp_path / "none.json"), "-o", str(tmp_path / "x.csv")]) == 2
+    assert "none.json: no such file" in capsys.readouterr().err
+    assert not (tmp_path / "x.csv").exists()
+
+
+def test_bad_plot_type_exits_2_before_reading(tmp_path, capsys):
+    assert main(["check", PLAN, str(simulate_log(tmp_path)), "--plot",
+                 str(tmp_path / "p.gif")]) == 2
+    assert "unknown picture type 'gif'" in capsys.readouterr().err
+
+
+def test_bad_fault_and_exit_status_through_the_real_command(tmp_path):
+    robtest = [sys.executable, "-m", "robtest"]
+    bad = subprocess.run(robtest + ["simulate", PLAN, "-o", str(tmp_path / "x.csv"),
+                                    "--fault", "wobble"], capture_output=True, text=True)
+    assert bad.returncode == 2
+    assert "unknown kind 'wobble'" in bad.stderr and "Traceback" not in bad.stderr
+    log = simulate_log(tmp_path, "slow:0.8")
+    judged = subprocess.run(robtest + ["check", PLAN, str(log)], capture_output=True, text=True)
+    assert judged.returncode == 1 and "late" in judged.stdout
