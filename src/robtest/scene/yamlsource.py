@@ -24,7 +24,12 @@ from ..errors import SceneError
 __all__ = ["Document", "parse_document", "format_path"]
 
 
-class _SceneLoader(yaml.SafeLoader):
+# libyaml's parser when PyYAML was built with it (4-5 times faster on large
+# scenes), else the pure-Python one; both give the same nodes and marks.
+_BaseLoader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+class _SceneLoader(_BaseLoader):
     """Safe loader that also reads exponent floats without a dot (``1e3``, ``-2E-4``)."""
 
 
