@@ -113,7 +113,13 @@ def rapid_point_names(plan: Plan) -> dict[str, str]:
 
     Examples
     --------
-    >>> # "pick 1" -> "pick_1", "P10" after "p10" -> "P10_2", "MODULE" -> "MODULE_2"
+    >>> from robtest.plan import Plan, Waypoint
+    >>> from robtest.scene.model import ProgramSpec, SearchSpec
+    >>> names = ["p10", "P10", "pick 1", "MODULE", "7"]
+    >>> plan = Plan("s", "optimal", 0.0, 0.0, tuple(names),
+    ...             tuple(Waypoint(n, (0.0, 0.0, 0.0)) for n in names), ProgramSpec(), SearchSpec())
+    >>> rapid_point_names(plan)
+    {'p10': 'p10', 'P10': 'P10_2', 'pick 1': 'pick_1', 'MODULE': 'MODULE_2', '7': 'p7'}
     """
     taken = {name.lower() for name in _module_names(plan)}
     taken.update(word.lower() for word in RESERVED_WORDS)

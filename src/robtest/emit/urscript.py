@@ -60,8 +60,8 @@ def rotation_vector_from_quaternion(quaternion) -> np.ndarray:
 
     Examples
     --------
-    >>> rotation_vector_from_quaternion([0, 1, 0, 0]).round(6).tolist()
-    [3.141593, 0.0, 0.0]
+    >>> [fixed(c, 6) for c in rotation_vector_from_quaternion([0, 1, 0, 0])]
+    ['3.141593', '0', '0']
     """
     q = np.asarray(quaternion, dtype=float)
     norm = float(np.linalg.norm(q))
