@@ -252,7 +252,10 @@ def _bisect_beyond_cap(
         rising = slope > 0
         hi = np.where(rising, t, hi)
         lo = np.where(rising, lo, t)
-    return 0.5 * (lo + hi)
+    # The minimiser is in [lo, hi]; an end is often exact (a symmetric segment
+    # has it at t = 1/2), so keep whichever end is lower.
+    lower = frame.point_sq_distance(lo, rows) <= frame.point_sq_distance(hi, rows)
+    return np.where(lower, lo, hi)
 
 
 #: Shape type -> squared distance function ``fn(shape, a, b) -> (m,) float``.

@@ -1,0 +1,171 @@
+"""The same exact distances, one segment at a time in plain Python.
+
+Contract: ``scalar_sq_distance(shape, a, b)`` is the squared distance from one
+segment (``a``, ``b`` sequences of 3 floats, mm) to a closed zone, computed
+with the formulas of :mod:`.segments` in scalar code (``math``, no numpy, no
+cheap pre-tests). It is the baseline of ``robtest bench reach`` (what a
+per-pair loop costs) and a second implementation for the tests.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..scene.model import Box, Capsule, Cylinder, Sphere
+from .tolerances import BISECTION_STEPS, PARALLEL_RELATIVE
+
+__all__ = ["scalar_sq_distance", "scalar_blocked", "SCALAR_SQ_DISTANCES"]
+
+
+def _sub(u, v):
+    return (u[0] - v[0], u[1] - v[1], u[2] - v[2])
+
+
+def _dot(u, v) -> float:
+    return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
+
+
+def _along(p, t: float, d):
+    return (p[0] + t * d[0], p[1] + t * d[1], p[2] + t * d[2])
+
+
+def _clamp(x: float, lo: float = 0.0, hi: float = 1.0) -> float:
+    return lo if x < lo else hi if x > hi else x
+
+
+def _point_segment_sq(p, a, b) -> float:
+    d = _sub(b, a)
+    dd = _dot(d, d)
+    t = _clamp(_dot(_sub(p, a), d) / dd) if dd > 0 else 0.0
+    diff = _sub(_along(a, t, d), p)
+    return _dot(diff, diff)
+
+
+def _segment_segment_sq(a, b, p, q) -> float:
+    """Ericson 5.1.9 with its branches as written."""
+    d1, d2, r = _sub(b, a), _sub(q, p), _sub(a, p)
+    aa, ee, ff = _dot(d1, d1), _dot(d2, d2), _dot(d2, r)
+    if aa <= 0 and ee <= 0:
+        s = t = 0.0
+    elif aa <= 0:
+        s, t = 0.0, _clamp(ff / ee)
+    else:
+        cc = _dot(d1, r)
+        if ee <= 0:
+            s, t = _clamp(-cc / aa), 0.0
+        else:
+            bb = _dot(d1, d2)
+            denom = aa * ee - bb * bb
+            s = _clamp((bb * ff - cc * ee) / denom) if denom > PARALLEL_RELATIVE * aa * ee else 0.0
+            t = (bb * s + ff) / ee
+            if t < 0:
+                s, t = _clamp(-cc / aa), 0.0
+            elif t > 1:
+                s, t = _clamp((bb - cc) / aa), 1.0
+    diff = _sub(_along(a, s, d1), _along(p, t, d2))
+    return _dot(diff, diff)
+
+
+def _sphere(shape: Sphere, a, b) -> float:
+    gap = math.sqrt(_point_segment_sq(tuple(shape.center), a, b)) - shape.radius
+    return max(gap, 0.0) ** 2
+
+
+def _capsule(shape: Capsule, a, b) -> float:
+    axis = _segment_segment_sq(a, b, tuple(shape.start), tuple(shape.end))
+    return max(math.sqrt(axis) - shape.radius, 0.0) ** 2
+
+
+def _box(shape: Box, a, b) -> float:
+    """Piecewise quadratic in t between face crossings, each piece minimised."""
+    axes = [tuple(shape.rotation[:, k]) for k in range(3)]
+    h = tuple(shape.half_size)
+    ra, rb = _sub(a, tuple(shape.center)), _sub(b, tuple(shape.center))
+    pa = tuple(_dot(ra, ax) for ax in axes)
+    d = tuple(_dot(rb, ax) - pa[k] for k, ax in enumerate(axes))
+    knots = [0.0, 1.0]
+    for k in range(3):
+        if d[k] != 0:
+            knots += [_clamp((h[k] - pa[k]) / d[k]), _clamp((-h[k] - pa[k]) / d[k])]
+    knots.sort()
+
+    def sq_at(t: float) -> float:
+        return sum(max(abs(pa[k] + t * d[k]) - h[k], 0.0) ** 2 for k in range(3))
+
+    best = math.inf
+    for lo, hi in zip(knots, knots[1:]):
+        mid = 0.5 * (lo + hi)
+        slope = curvature = 0.0
+        for k in range(3):
+            x = pa[k] + mid * d[k]
+            if x > h[k] or x < -h[k]:
+                face = h[k] if x > h[k] else -h[k]
+                slope += d[k] * (pa[k] - face)
+                curvature += d[k] * d[k]
+        t = _clamp(-slope / curvature, lo, hi) if curvature > 0 else lo
+        best = min(best, sq_at(t))
+    return best
+
+
+def _cylinder(shape: Cylinder, a, b) -> float:
+    """Closed form between the cap planes, bisection beyond them."""
+    axis = _sub(tuple(shape.end), tuple(shape.start))
+    length = math.sqrt(_dot(axis, axis))
+    w = tuple(x / length for x in axis)
+    ra, rb = _sub(a, tuple(shape.start)), _sub(b, tuple(shape.start))
+    ua, ub = _dot(ra, w), _dot(rb, w)
+    qa = _sub(ra, _along((0.0, 0.0, 0.0), ua, w))
+    dq = _sub(_sub(rb, _along((0.0, 0.0, 0.0), ub, w)), qa)
+    du = ub - ua
+    r = shape.radius
+
+    def sq_at(t: float) -> float:
+        q = _along(qa, t, dq)
+        u = ua + t * du
+        return max(math.sqrt(_dot(q, q)) - r, 0.0) ** 2 + max(-u, u - length, 0.0) ** 2
+
+    knots = [0.0, 1.0]
+    if du != 0:
+        knots += [_clamp(-ua / du), _clamp((length - ua) / du)]
+    knots.sort()
+    dqq = _dot(dq, dq)
+    best = math.inf
+    for lo, hi in zip(knots, knots[1:]):
+        u_mid = ua + 0.5 * (lo + hi) * du
+        if 0 <= u_mid <= length:
+            t = _clamp(-_dot(qa, dq) / dqq, lo, hi) if dqq > 0 else lo
+        else:
+            cap = 0.0 if u_mid < 0 else length
+            for _ in range(BISECTION_STEPS):
+                t = 0.5 * (lo + hi)
+                q = _along(qa, t, dq)
+                rho = math.sqrt(_dot(q, q))
+                radial = max(rho - r, 0.0) * (_dot(q, dq) / rho if rho > 0 else 0.0)
+                if radial + (ua + t * du - cap) * du > 0:
+                    hi = t
+                else:
+                    lo = t
+            t = lo if sq_at(lo) <= sq_at(hi) else hi
+        best = min(best, sq_at(t))
+    return best
+
+
+#: Shape type -> ``fn(shape, a, b) -> float`` squared distance of one segment.
+SCALAR_SQ_DISTANCES = {Sphere: _sphere, Capsule: _capsule, Box: _box, Cylinder: _cylinder}
+
+
+def scalar_sq_distance(shape, a, b) -> float:
+    """Squared distance (mm^2) from the segment ``a -> b`` to ``shape``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> scalar_sq_distance(Sphere(np.zeros(3), 100.0), (-200.0, 150.0, 0.0), (200.0, 150.0, 0.0))
+    2500.0
+    """
+    return SCALAR_SQ_DISTANCES[type(shape)](shape, a, b)
+
+
+def scalar_blocked(shape, a, b, clearance: float) -> bool:
+    """True when the segment comes within ``clearance`` of ``shape`` (touching blocks)."""
+    return scalar_sq_distance(shape, a, b) <= clearance * clearance
