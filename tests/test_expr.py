@@ -148,3 +148,27 @@ def test_docstring_examples():
 
 def test_pi_is_math_pi():
     assert value("pi") == math.pi
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("(" * 150 + "x" + ")" * 150 + " <= 1", "nested more than 100 levels deep"),
+        ("-" * 150 + "x <= 1", "nested more than 100 levels deep"),
+        ("x" + " + x" * 300 + " <= 1", "longer than 1000 characters"),
+    ],
+)
+def test_pathological_texts_are_refused_not_crashed(text, message):
+    with pytest.raises(ExpressionError, match=message):
+        parse_inequality(text)
+
+
+def test_longest_accepted_chain_still_compiles_for_codac():
+    from robtest.geometry.implicit import compile_region
+    from robtest.scene.model import Implicit
+
+    text = " + ".join(["x"] * 240) + " <= 240"
+    assert len(text) <= expr.MAX_LENGTH
+    region = compile_region(Implicit((text,)))
+    assert region.zone_status([[0.0, 0, 0]], [[2.0, 0, 0]]).tolist() == [1]
+    assert region.zone_status([[1.5, 0, 0]], [[2.0, 0, 0]]).tolist() == [0]

@@ -72,6 +72,11 @@ VARIABLES = ("x", "y", "z")
 #: Named constants.
 CONSTANTS = {"pi": math.pi}
 
+#: Longest inequality text, and deepest nesting of parentheses, signs and
+#: exponents: both keep every recursion over the tree far from Python's limit.
+MAX_LENGTH = 1000
+MAX_NESTING = 100
+
 
 class ExpressionError(RobtestError):
     """An inequality's text cannot be read.
@@ -458,8 +463,13 @@ class _Parser:
     """Recursive descent over the token list, one method per grammar rule."""
 
     def __init__(self, text: str):
+        if len(text) > MAX_LENGTH:
+            raise ExpressionError(
+                MAX_LENGTH + 1, f"the text is longer than {MAX_LENGTH} characters"
+            )
         self.tokens = _tokenize(text)
         self.pos = 0
+        self.depth = 0
 
     @property
     def current(self) -> _Token:
@@ -515,6 +525,19 @@ class _Parser:
         return node
 
     def unary(self) -> Expr:
+        # Every recursion of the grammar passes here (a parenthesis, a call
+        # argument, a sign, an exponent), so this bounds the parser's depth.
+        self.depth += 1
+        try:
+            if self.depth > MAX_NESTING:
+                raise ExpressionError(
+                    self.current.column, f"nested more than {MAX_NESTING} levels deep"
+                )
+            return self.signed()
+        finally:
+            self.depth -= 1
+
+    def signed(self) -> Expr:
         if self.accept("-") is not None:
             operand = self.unary()
             if isinstance(operand, Number):
