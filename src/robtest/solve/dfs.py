@@ -201,8 +201,15 @@ class _Search:
             return True
         if now >= self.next_progress:
             self.next_progress = now + _PROGRESS_EVERY_S
-            self.report(None)
+            self.report(self.cheap_bound())
         return False
+
+    def cheap_bound(self) -> float:
+        """A bound for progress reports: the current start's value covers its tree."""
+        values = [self.later_roots_value, self.value[0]]
+        if self.best_cost is not None:
+            values.append(self.best_cost)
+        return max(values)
 
     def floor(self) -> float:
         """A branch whose optimistic value is at or below this cannot help."""
@@ -229,6 +236,7 @@ class _Search:
         for k, (value, s) in enumerate(root_values):
             if value <= self.floor():
                 continue
+            self.later_roots_value = root_values[k + 1][0] if k + 1 < len(root_values) else -math.inf
             if not self.explore(s):
                 open_roots = root_values[k + 1:]
                 break
