@@ -66,6 +66,8 @@ def heuristic_path(
     start: int | None = None,
     end: int | None = None,
     deadline: float | None = None,
+    guide: np.ndarray | None = None,
+    max_steps: int | None = None,
 ) -> tuple[int, ...]:
     """A good loop-free path of high cost, found greedily then improved.
 
@@ -77,6 +79,12 @@ def heuristic_path(
         Fixed first / last point (``start == end`` gives the one-point path).
     deadline : float, optional
         ``time.perf_counter()`` value after which local search stops.
+    guide : (n, n) float, optional
+        Arc weights in [0, 1] (an LP solution): the arcs above one half are
+        chained into fragments first, and whole fragments are inserted.
+    max_steps : int, optional
+        At most this many local-search moves are tried (a budget that does
+        not depend on the machine's speed, for deterministic runs).
 
     Returns
     -------
@@ -100,8 +108,14 @@ def heuristic_path(
         return ()
     if start is not None and start == end:
         return (start,)
-    tour = _insert_greedily(w, seed)
-    tour = _local_search(w, tour, deadline)
+    chain = None
+    if guide is not None:
+        free_ends = start is None and end is None
+        chain = _fragments(w, guide, [] if free_ends else seed)
+        if free_ends:
+            seed = _longest_fragment(chain, n) or seed
+    tour = _insert_greedily(w, seed, chain)
+    tour = _local_search(w, tour, deadline, max_steps)
     return tuple(int(v) for v in tour[1:-1])
 
 
@@ -145,63 +159,171 @@ def _fewest_hops(arcs: np.ndarray, source: int, target: int) -> list[int] | None
     return path[::-1]
 
 
-def _insert_greedily(w: np.ndarray, tour: list[int]) -> np.ndarray:
-    """Insert, one at a time, the point whose best insertion gains most.
+def _fragments(w: np.ndarray, guide: np.ndarray, seed: list[int]) -> np.ndarray:
+    """``(n + 1,) int`` successor inside a fragment (-1 at a fragment's tail).
 
-    Each unvisited point keeps its best insertion slot (the slot after tour
-    node ``a``); inserting v after a only replaces slot a by slots a and v, so
-    most points update in O(1) and only those whose best slot disappeared are
-    re-evaluated against the whole tour: O(n^2) overall instead of O(n^3).
+    Arcs with guide value above one half are taken, best first, when they
+    keep every point at most one successor and one predecessor, close no
+    cycle and touch no point of the seed tour (which holds the fixed ends).
+    With symmetric costs the guide counts both directions of a pair (an LP
+    may split a move half and half between them) and fragments are chains
+    of undirected edges, read from one of their ends.
     """
     n = w.shape[0] - 1
+    inner = w[:n, :n]
+    symmetric = bool(np.array_equal(inner, inner.T))
+    value = guide + guide.T if symmetric else guide
+    allowed = (value > 0.5) & np.isfinite(inner)
+    if symmetric:
+        allowed &= np.triu(np.ones((n, n), dtype=bool), 1)
+    a, b = np.nonzero(allowed)
+    order = np.lexsort((-inner[a, b], -value[a, b]))
+    blocked = np.zeros(n + 1, dtype=bool)
+    blocked[seed] = True
+    has_succ = np.zeros(n + 1, dtype=bool)
+    has_pred = np.zeros(n + 1, dtype=bool)
+    links: list[list[int]] = [[] for _ in range(n + 1)]
+    group = np.arange(n + 1)
+
+    def root(i):
+        while group[i] != i:
+            group[i] = group[group[i]]
+            i = group[i]
+        return i
+
+    nxt = np.full(n + 1, -1)
+    for k in order.tolist():
+        i, j = int(a[k]), int(b[k])
+        if blocked[i] or blocked[j]:
+            continue
+        if symmetric and (len(links[i]) >= 2 or len(links[j]) >= 2):
+            continue
+        if not symmetric and (has_succ[i] or has_pred[j]):
+            continue
+        ri, rj = root(i), root(j)
+        if ri == rj:
+            continue
+        group[ri] = rj
+        has_succ[i] = has_pred[j] = True
+        links[i].append(j)
+        links[j].append(i)
+        nxt[i] = j
+    if symmetric:
+        nxt[:] = -1
+        done = np.zeros(n + 1, dtype=bool)
+        for first in range(n):
+            if len(links[first]) != 1 or done[first]:
+                continue
+            prev, v = -1, first
+            done[v] = True
+            while True:
+                onward = [u for u in links[v] if u != prev]
+                if not onward:
+                    break
+                nxt[v] = onward[0]
+                prev, v = v, onward[0]
+                done[v] = True
+    return nxt
+
+
+def _longest_fragment(chain: np.ndarray, n: int) -> list[int] | None:
+    """The depot-delimited tour made of the longest fragment, None without any."""
+    heads = np.flatnonzero(chain[:n] >= 0)
+    if heads.size == 0:
+        return None
+    has_pred = np.zeros(n + 1, dtype=bool)
+    has_pred[chain[chain >= 0]] = True
+    best: list[int] = []
+    for h in heads[~has_pred[heads]].tolist():
+        frag = [h]
+        while chain[frag[-1]] >= 0:
+            frag.append(int(chain[frag[-1]]))
+        if len(frag) > len(best):
+            best = frag
+    return [n, *best, n]
+
+
+def _insert_greedily(w: np.ndarray, tour: list[int], chain: np.ndarray | None = None) -> np.ndarray:
+    """Insert, one at a time, the point (or fragment) whose best insertion gains most.
+
+    Each unvisited fragment (a single point without ``chain``) keeps its
+    best insertion slot (the slot after tour node ``a``); inserting after a
+    only replaces slot a by new slots, so most fragments update in O(1) and
+    only those whose best slot disappeared are re-evaluated against the
+    whole tour: O(n^2) overall instead of O(n^3).
+    """
+    n = w.shape[0] - 1
+    depot = n
+    if chain is None:
+        chain = np.full(n + 1, -1)
     nxt = np.full(n + 1, -1)
     for a, b in zip(tour[:-1], tour[1:]):
         nxt[a] = b
-    depot = n
     in_tour = np.zeros(n + 1, dtype=bool)
     in_tour[tour] = True
-    free = np.flatnonzero(~in_tour[:n])
-    slots = np.array(tour[:-1])
-    gain, slot = _best_slots(w, nxt, slots, free)
+    # Fragments: head -> tail and internal value; members follow chain.
+    has_pred = np.zeros(n + 1, dtype=bool)
+    has_pred[chain[chain >= 0]] = True
+    tail = np.arange(n + 1)
+    inner = np.zeros(n + 1)
+    for h in np.flatnonzero((chain >= 0) & ~has_pred).tolist():
+        v = h
+        while chain[v] >= 0:
+            inner[h] += w[v, chain[v]]
+            v = int(chain[v])
+        tail[h] = v
+    is_head = ~has_pred
+    is_head[depot] = False
+    free = np.flatnonzero(is_head[:n] & ~in_tour[:n])
     best_gain = np.full(n, -np.inf)
     best_slot = np.full(n, -1)
+    gain, slot = _best_slots(w, nxt, np.array(tour[:-1]), free, tail, inner)
     best_gain[free], best_slot[free] = gain, slot
     while True:
-        v = int(np.argmax(best_gain))
-        if not np.isfinite(best_gain[v]):
+        h = int(np.argmax(best_gain))
+        if not np.isfinite(best_gain[h]):
             break
-        a = int(best_slot[v])
+        a = int(best_slot[h])
         b = int(nxt[a])
-        nxt[a], nxt[v] = v, b
-        in_tour[v] = True
-        best_gain[v] = -np.inf
-        free = np.flatnonzero(~in_tour[:n])
+        t = int(tail[h])
+        v = h
+        while v != t:
+            nxt[v] = chain[v]
+            in_tour[v] = True
+            v = int(chain[v])
+        in_tour[t] = True
+        nxt[a], nxt[t] = h, b
+        best_gain[h] = -np.inf
+        free = np.flatnonzero(is_head[:n] & ~in_tour[:n])
         if free.size == 0:
             break
         stale = free[best_slot[free] == a]
         fresh = free[best_slot[free] != a]
-        # New slots a -> v and v -> b against the points whose slot survived.
-        for s in (a, v):
-            t = nxt[s]
-            g = w[s, fresh] + w[fresh, t] - w[s, t]
+        # New slots a -> h and t -> b against the fragments whose slot survived.
+        for s in (a, t):
+            after = nxt[s]
+            g = w[s, fresh] + inner[fresh] + w[tail[fresh], after] - w[s, after]
             better = g > best_gain[fresh]
             best_gain[fresh[better]] = g[better]
             best_slot[fresh[better]] = s
         if stale.size:
             order = _tour_order(nxt, depot)
-            gain, slot = _best_slots(w, nxt, order[:-1], stale)
+            gain, slot = _best_slots(w, nxt, order[:-1], stale, tail, inner)
             best_gain[stale], best_slot[stale] = gain, slot
     return _tour_order(nxt, depot)
 
 
-def _best_slots(w, nxt, slots, points):
-    """Best gain and slot for inserting each of ``points`` after one of ``slots``."""
-    if points.size == 0:
+def _best_slots(w, nxt, slots, heads, tail, inner):
+    """Best gain and slot for inserting each fragment of ``heads`` after one of ``slots``."""
+    if heads.size == 0:
         return np.empty(0), np.empty(0, dtype=int)
     after = nxt[slots]
-    g = w[np.ix_(slots, points)] + w[np.ix_(points, after)].T - w[slots, after][:, None]
+    g = (
+        w[np.ix_(slots, heads)] + inner[heads][None, :]
+        + w[np.ix_(tail[heads], after)].T - w[slots, after][:, None]
+    )
     k = np.argmax(g, axis=0)
-    return g[k, np.arange(points.size)], slots[k]
+    return g[k, np.arange(heads.size)], slots[k]
 
 
 def _tour_order(nxt: np.ndarray, depot: int) -> np.ndarray:
@@ -218,7 +340,9 @@ def _tour_cost(w: np.ndarray, tour: np.ndarray) -> float:
     return float(w[tour[:-1], tour[1:]].sum())
 
 
-def _local_search(w: np.ndarray, tour: np.ndarray, deadline: float | None) -> np.ndarray:
+def _local_search(
+    w: np.ndarray, tour: np.ndarray, deadline: float | None, max_steps: int | None = None
+) -> np.ndarray:
     """Apply improving moves of each kind until none improves.
 
     2-opt and or-opt only try moves that create at least one arc among the
@@ -240,6 +364,8 @@ def _local_search(w: np.ndarray, tour: np.ndarray, deadline: float | None) -> np
     step = 0
     while idle < len(moves):
         if deadline is not None and time.perf_counter() > deadline:
+            break
+        if max_steps is not None and step >= max_steps:
             break
         improved = moves[step % len(moves)](w, tour)
         if improved is None:

@@ -1,0 +1,400 @@
+"""Maximum-cost trajectory with CP-SAT: one circuit through a depot node.
+
+Contract (see :mod:`robtest.solve.model`): :func:`solve_cpsat` keeps
+``options.time_limit_s`` end to end, heuristic, LP and model building
+included, and never claims ``optimal`` or a ``bound`` it has not proved.
+
+Model. Circuit nodes are the depot (0) and ``max_visits`` copies of every
+point; a self-loop on a copy makes it optional, depot -> copy starts the
+trajectory and copy -> depot ends it (fixed ends keep only their own arcs).
+With ``max_visits`` K > 1 every arc i -> j of the graph becomes K x K copy
+arcs of which at most one is used (no move twice), and copy c + 1 of a point
+is used only if copy c is (the copies are interchangeable).
+
+Costs are scaled to integers at :data:`RESOLUTION` cost units, rounded to
+nearest; a trajectory of m moves is then off by at most ``m * RESOLUTION / 2``,
+so the reported bound is CP-SAT's bound widened by that much for the longest
+possible trajectory, and the reported cost is the path's float cost.
+
+Speed (``CpsatTuning``): a greedy + local-search path is the hint and the
+answer if time runs out; for loop-free searches an LP bound
+(:mod:`robtest.solve.lpbound`) proves optimality when the LP-guided path
+meets it, and otherwise leaves out every arc whose reduced cost shows it
+cannot be in a path better than the best known one; 8 CP-SAT workers (a
+portfolio) by default. :data:`PLAIN` is the bare circuit model, the baseline
+of ``robtest bench search``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from ortools.sat.python import cp_model
+
+from ..errors import InfeasibleError
+from ..graph.model import Graph
+from .heuristic import heuristic_path
+from .lpbound import lp_bound, simple_bound
+from .model import Progress, SearchOptions, Solution
+from .validate import cost_tolerance
+
+__all__ = ["RESOLUTION", "DEFAULT_WORKERS", "CpsatTuning", "OURS", "PLAIN", "solve_cpsat"]
+
+#: Cost units per integer step of the CP-SAT objective.
+RESOLUTION = 1e-4
+
+#: CP-SAT workers unless told otherwise: more than the 2 cores of the
+#: machines measured, as a portfolio of strategies proved 80-point optima
+#: 2-10x faster than one worker per core (see README, Trajectory search).
+DEFAULT_WORKERS = 8
+
+#: Deterministic-time units given to CP-SAT per second of time limit in
+#: deterministic mode (about what 8 workers get through in a wall-clock
+#: second on a 2-core machine, so the wall clock seldom cuts first).
+DETERMINISTIC_UNITS_PER_S = 1.0
+
+#: Local-search budget in deterministic mode: steps x points per second.
+_STEP_POINTS_PER_S = 100_000
+
+#: Shares of the time limit after which the heuristic and the LP stop.
+_HEURISTIC_SHARE = 0.15
+_LP_SHARE = 0.45
+
+#: LP solves at most (a deterministic budget).
+_LP_ROUNDS = 40
+
+#: Seconds kept for reading CP-SAT's answer after its time limit.
+_MARGIN_S = 0.05
+
+#: Model building looks at the clock after this many arcs.
+_CLOCK_EVERY = 20_000
+
+
+@dataclass(frozen=True)
+class CpsatTuning:
+    """Which speed levers :func:`solve_cpsat` uses.
+
+    ``hint``: heuristic path as a hint (and answer when time runs out);
+    ``lp``: LP bound and reduced-cost arc elimination (loop-free only);
+    ``workers``: CP-SAT workers when ``options.workers`` is None (0 lets
+    CP-SAT choose: one per core).
+    """
+
+    hint: bool = True
+    lp: bool = True
+    workers: int = DEFAULT_WORKERS
+
+
+#: Every lever on: what ``robtest plan`` uses.
+OURS = CpsatTuning()
+#: The plain circuit model with no help, 8 workers (the benchmark's baseline).
+PLAIN = CpsatTuning(hint=False, lp=False)
+
+
+def solve_cpsat(graph: Graph, options: SearchOptions, tuning: CpsatTuning = OURS) -> Solution:
+    """Maximum-cost trajectory of ``graph`` under ``options``.
+
+    Parameters
+    ----------
+    graph : Graph
+        ``cost`` ``(n, n) float``, NaN off the arcs.
+    options : SearchOptions
+    tuning : CpsatTuning
+        Speed levers (default: all on).
+
+    Returns
+    -------
+    Solution
+        ``stats`` holds the time of each phase, the arcs given to CP-SAT and
+        what proved the bound.
+
+    Raises
+    ------
+    InfeasibleError
+        ``start`` or ``end`` is not a point index, or ``max_visits`` < 1.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from robtest.solve.validate import check_solution
+    >>> c = np.array([[np.nan, 1.0, 5.0], [1.0, np.nan, 2.0], [5.0, 2.0, np.nan]])
+    >>> g = Graph(("a", "b", "c"), np.zeros((3, 3)), c, np.where(np.isnan(c), 0, -1), ("cost",))
+    >>> s = solve_cpsat(g, SearchOptions(time_limit_s=5))
+    >>> s.status, round(s.cost, 6)
+    ('optimal', 7.0)
+    """
+    return _Search(graph, options, tuning).run()
+
+
+class _Search:
+    """One call of :func:`solve_cpsat`: its clock, incumbent and bound."""
+
+    def __init__(self, graph: Graph, options: SearchOptions, tuning: CpsatTuning):
+        self.t0 = time.perf_counter()
+        self.deadline = self.t0 + options.time_limit_s
+        n = graph.n
+        for key in ("start", "end"):
+            value = getattr(options, key)
+            if value is not None and not 0 <= value < n:
+                raise InfeasibleError(f"search.{key}: point index {value} is not in the graph")
+        if options.max_visits < 1:
+            raise InfeasibleError(f"search.max_visits: must be >= 1, got {options.max_visits}")
+        self.graph = graph
+        self.options = options
+        self.tuning = tuning
+        arcs = graph.arcs & np.isfinite(graph.cost)
+        np.fill_diagonal(arcs, False)
+        self.arcs = arcs
+        self.cost = np.where(arcs, graph.cost, np.nan)
+        self.best_path: tuple[int, ...] = ()
+        self.best_cost = -math.inf
+        self.upper = simple_bound(self.cost, options.max_visits) if n else 0.0
+        self.stats: dict = {"points": n, "arcs": int(arcs.sum())}
+
+    # -- helpers -----------------------------------------------------------
+
+    def elapsed(self) -> float:
+        return time.perf_counter() - self.t0
+
+    def left(self) -> float:
+        return self.deadline - time.perf_counter()
+
+    def offer(self, path) -> None:
+        """Keep ``path`` if it meets ``min_cost`` and beats the incumbent."""
+        if not path:
+            return
+        idx = np.asarray(path)
+        value = math.fsum(self.cost[idx[:-1], idx[1:]].tolist()) if idx.size > 1 else 0.0
+        if value >= self.options.min_cost and value > self.best_cost:
+            self.best_path, self.best_cost = tuple(int(v) for v in path), value
+            self.report(self.upper)
+
+    def report(self, bound: float | None) -> None:
+        if self.options.on_progress is not None:
+            cost = self.best_cost if self.best_path else None
+            self.options.on_progress(Progress(self.elapsed(), cost, bound))
+
+    def tolerance(self) -> float:
+        """Bound - cost below which the incumbent counts as proved optimal: the
+        project's cost resolution per move (:mod:`robtest.solve.validate`)."""
+        return cost_tolerance(len(self.best_path) - 1)
+
+    def answer(self, status: str, bound: float | None) -> Solution:
+        self.stats["total_s"] = round(self.elapsed(), 6)
+        if status in ("optimal", "feasible"):
+            bound = max(bound, self.best_cost)
+            if bound - self.best_cost <= self.tolerance():
+                status = "optimal"
+            return Solution(status, self.best_path, self.best_cost, bound, "cpsat", self.stats)
+        return Solution(status, (), None, bound, "cpsat", self.stats)
+
+    def answer_with_incumbent(self, bound: float) -> Solution:
+        """Time is up, or nothing better exists: the incumbent, if any, and ``bound``."""
+        if self.best_path:
+            return self.answer("feasible", bound)
+        if bound < self.options.min_cost:
+            return self.answer("infeasible", bound)
+        return self.answer("unknown", bound)
+
+    # -- the phases --------------------------------------------------------
+
+    def run(self) -> Solution:
+        opts = self.options
+        n = self.graph.n
+        if n == 0:
+            return self.answer("infeasible", None)
+        if self.tuning.hint:
+            t = time.perf_counter()
+            self.offer(heuristic_path(self.cost, opts.start, opts.end, **self.heuristic_budget()))
+            self.stats["heuristic_s"] = round(time.perf_counter() - t, 6)
+        keep = self.arcs
+        if self.tuning.lp and opts.max_visits == 1 and n > 2:
+            keep = self.reduce_with_lp()
+            if keep is None:  # the LP settled it
+                return self.answer_with_incumbent(self.upper)
+        if self.upper < opts.min_cost:
+            return self.answer("infeasible", self.upper)
+        if self.left() <= _MARGIN_S:
+            return self.answer_with_incumbent(self.upper)
+        return self.run_cpsat(keep)
+
+    def heuristic_budget(self) -> dict:
+        if self.options.deterministic:
+            steps = int(_STEP_POINTS_PER_S * self.options.time_limit_s / max(self.graph.n, 1))
+            return {"max_steps": max(steps, 10), "deadline": self.deadline}
+        return {"deadline": self.t0 + _HEURISTIC_SHARE * self.options.time_limit_s}
+
+    def proved(self) -> bool:
+        return bool(self.best_path) and self.upper - self.best_cost <= self.tolerance()
+
+    def reduce_with_lp(self) -> np.ndarray | None:
+        """LP bound; the arcs still useful, or None when nothing is left to search."""
+        opts = self.options
+        t = time.perf_counter()
+        lp = lp_bound(
+            self.cost, opts.start, opts.end,
+            deadline=self.t0 + _LP_SHARE * opts.time_limit_s, max_rounds=_LP_ROUNDS,
+        )
+        self.upper = min(self.upper, lp.bound)
+        self.stats.update(lp_s=round(time.perf_counter() - t, 6), lp_rounds=lp.rounds, lp_cuts=lp.cuts)
+        self.report(self.upper)
+        if self.tuning.hint and self.left() > 0:
+            self.offer(heuristic_path(self.cost, opts.start, opts.end, guide=lp.flow, **self.heuristic_budget()))
+        if self.proved() or self.upper < opts.min_cost:
+            self.stats["proved_by"] = "lp"
+            return None
+        threshold = max(self.best_cost, opts.min_cost)
+        keep = lp.useful_arcs(threshold)
+        path = np.asarray(self.best_path)
+        if path.size > 1:
+            keep[path[:-1], path[1:]] = True
+        self.stats["arcs_kept"] = int(keep.sum())
+        return keep
+
+    def run_cpsat(self, keep: np.ndarray) -> Solution:
+        opts = self.options
+        n = self.graph.n
+        visits = opts.max_visits
+        t = time.perf_counter()
+        built = _build_model(self.cost, keep, opts, self.best_path, self.deadline - _MARGIN_S)
+        self.stats["build_s"] = round(time.perf_counter() - t, 6)
+        if built is None:
+            return self.answer_with_incumbent(self.upper)
+        model, arc_vars, arc_nodes, max_moves = built
+        self.stats["cpsat_arcs"] = int(arc_vars.size)
+        widen = 0.5 * max_moves * RESOLUTION
+
+        solver = cp_model.CpSolver()
+        p = solver.parameters
+        p.num_workers = opts.workers if opts.workers is not None else self.tuning.workers
+        p.random_seed = opts.seed
+        p.max_time_in_seconds = max(self.left() - _MARGIN_S, 0.01)
+        if opts.deterministic:
+            p.max_deterministic_time = DETERMINISTIC_UNITS_PER_S * opts.time_limit_s
+            p.interleave_search = True
+        callback = _Progress(self, widen) if opts.on_progress is not None else None
+        t = time.perf_counter()
+        status = solver.solve(model, callback)
+        self.stats["cpsat_s"] = round(time.perf_counter() - t, 6)
+        self.stats["cpsat_status"] = solver.status_name(status)
+        self.stats["workers"] = p.num_workers
+
+        if status in (cp_model.OPTIMAL, cp_model.FEASIBLE):
+            values = np.array(solver.response_proto.solution, dtype=np.int64)
+            self.offer(_walk(arc_nodes[values[arc_vars] > 0], n))
+            bound = min(self.upper, solver.best_objective_bound * RESOLUTION + widen)
+            if self.best_path:
+                # OPTIMAL: nothing in the searched arcs beats the best path
+                # (by more than the rounding), and the other arcs cannot.
+                return self.answer("feasible", bound)
+            return self.answer_with_incumbent(bound)
+        if status == cp_model.INFEASIBLE and not self.best_path:
+            return self.answer("infeasible", None)
+        if status in (cp_model.UNKNOWN, cp_model.INFEASIBLE):
+            bound = self.upper
+            if math.isfinite(solver.best_objective_bound) and status == cp_model.UNKNOWN:
+                bound = min(bound, solver.best_objective_bound * RESOLUTION + widen)
+            return self.answer_with_incumbent(bound)
+        raise RuntimeError(f"CP-SAT rejected the model: {solver.status_name(status)}")
+
+
+class _Progress(cp_model.CpSolverSolutionCallback):
+    """Forwards each CP-SAT solution to ``options.on_progress``."""
+
+    def __init__(self, search: _Search, widen: float):
+        super().__init__()
+        self.search = search
+        self.widen = widen
+
+    def on_solution_callback(self) -> None:
+        s = self.search
+        cost = self.objective_value * RESOLUTION
+        bound = min(s.upper, self.best_objective_bound * RESOLUTION + self.widen)
+        best = max(cost, s.best_cost) if s.best_path else cost
+        s.options.on_progress(Progress(s.elapsed(), best, max(bound, best)))
+
+
+def _build_model(cost, keep, options: SearchOptions, hint, build_deadline):
+    """The circuit model over the arcs ``keep``; None when the clock ran out.
+
+    Returns
+    -------
+    (CpModel, arc_vars, arc_nodes, max_moves)
+        ``arc_vars`` ``(m,) int`` the variable index of every circuit arc but
+        the self-loops, ``arc_nodes`` ``(m, 2) int`` its circuit nodes (0 the
+        depot, ``1 + c n + i`` copy c of point i); ``max_moves`` the most
+        moves a trajectory of the model can have.
+    """
+    n = cost.shape[0]
+    visits = options.max_visits
+    start, end = options.start, options.end
+    scaled = np.rint(np.where(keep, cost, 0.0) / RESOLUTION).astype(np.int64)
+    a, b = np.nonzero(keep)
+    pairs = a.size
+    model = cp_model.CpModel()
+    circuit: list[tuple[int, int, object]] = []
+    lits, coeffs = [], []
+    on_path = set(zip(hint[:-1], hint[1:])) if hint else set()
+    hinted = set(hint)
+
+    def node(point: int, copy: int) -> int:
+        return 1 + copy * n + point
+
+    for k in range(pairs):
+        if k % _CLOCK_EVERY == 0 and time.perf_counter() > build_deadline:
+            return None
+        i, j = int(a[k]), int(b[k])
+        w = int(scaled[i, j])
+        copies = []
+        for ci in range(visits):
+            for cj in range(visits):
+                lit = model.new_bool_var("")
+                circuit.append((node(i, ci), node(j, cj), lit))
+                copies.append(lit)
+                if hint:
+                    model.add_hint(lit, ci == 0 and cj == 0 and (i, j) in on_path)
+        lits.extend(copies)
+        coeffs.extend([w] * len(copies))
+        if visits > 1:
+            model.add_at_most_one(copies)
+    loops = []
+    for i in range(n):
+        previous = None
+        for c in range(visits):
+            used = model.new_bool_var("")
+            loops.append((node(i, c), node(i, c), ~used))
+            if previous is not None:
+                model.add_implication(used, previous)
+            previous = used
+            if hint:
+                model.add_hint(used, c == 0 and i in hinted)
+            # A trajectory starts at the first copy of its first point.
+            if c == 0 and (start is None or start == i):
+                circuit.append((0, node(i, c), model.new_bool_var("")))
+            if end is None or end == i:
+                circuit.append((node(i, c), 0, model.new_bool_var("")))
+    arc_vars = np.array([lit.index for _, _, lit in circuit], dtype=np.int64)
+    arc_nodes = np.array([(u, v) for u, v, _ in circuit], dtype=np.int64).reshape(-1, 2)
+    model.add_circuit(circuit + loops)
+    objective = cp_model.LinearExpr.weighted_sum(lits, coeffs)
+    model.maximize(objective)
+    max_moves = min(pairs, n * visits - 1)
+    # Loose by the rounding so that no trajectory meeting min_cost is cut;
+    # the float cost of the answer is checked afterwards.
+    model.add(objective >= math.ceil(options.min_cost / RESOLUTION - 0.5 * max(max_moves, 1)))
+    return model, arc_vars, arc_nodes, max_moves
+
+
+def _walk(arcs: np.ndarray, n: int) -> tuple[int, ...]:
+    """The points of a circuit solution in order, from its used arcs ``(m, 2)``
+    (depot 0; node ``1 + c n + i`` is point i)."""
+    succ = dict(zip(arcs[:, 0].tolist(), arcs[:, 1].tolist()))
+    path = []
+    v = succ.get(0)
+    while v is not None and v != 0:
+        path.append((v - 1) % n)
+        v = succ.get(v)
+    return tuple(path)

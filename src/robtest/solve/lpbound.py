@@ -1,0 +1,306 @@
+"""An LP upper bound on loop-free paths, and the arcs it rules out.
+
+Contract: :func:`lp_bound` returns a bound that is valid whatever the LP
+solver's accuracy: the LP (GLOP) only *suggests* multipliers; the bound is
+the Lagrangian value of those multipliers, recomputed here in float64 over
+every arc of the graph, and every multiplier choice (cut multipliers >= 0)
+gives an upper bound on the cost of every loop-free path. The same
+multipliers give each arc a reduced cost ``rc``: a path that uses arc a
+costs at most ``bound + min(rc[a], 0)``, so an arc whose value is below the
+best cost known (or below ``min_cost``) can be left out of the exact search
+without losing any better path (reduced-cost fixing).
+
+The LP, over arcs ``x`` and, per point, start ``s``, end ``e`` and visit
+``y`` (all in [0, 1]): out-degree ``sum_j x_ij + e_i = y_i``, in-degree
+``sum_j x_ji + s_i = y_i``, ``sum s = sum e = 1``, and generalized subtour
+cuts ``x(A(S)) <= y(S) - y_k`` (k in S) added while the LP solution's support
+splits into components that violate one. Columns are generated: the LP
+starts from each point's best arcs and prices every other arc with the
+current multipliers.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from ortools.linear_solver import linear_solver_pb2
+from ortools.linear_solver import pywraplp
+
+__all__ = ["LpBound", "lp_bound", "simple_bound"]
+
+#: Best arcs out of and into each point that the first LP holds.
+_START_ARCS = 16
+#: Arcs with a positive reduced cost added per point and round of pricing.
+_PRICE_ARCS = 8
+#: Violation below which a subtour cut is not worth adding.
+_CUT_EPS = 1e-6
+#: Support thresholds at which components are searched for violated cuts.
+_THRESHOLDS = (1e-6, 0.3, 0.5, 0.7)
+
+
+@dataclass(frozen=True)
+class LpBound:
+    """What the LP proved.
+
+    ``bound`` an upper bound on the cost of every loop-free path (meeting
+    the fixed ends); ``reduced`` ``(n, n) float`` the arcs' reduced costs
+    (NaN off the arcs); ``rounds`` LP solves; ``cuts`` subtour cuts added;
+    ``columns`` arcs the last LP held; ``flow`` ``(n, n) float`` the arc
+    values of the LP solution (0 off the LP's columns), a guide for
+    building a path.
+    """
+
+    bound: float
+    reduced: np.ndarray
+    flow: np.ndarray
+    rounds: int
+    cuts: int
+    columns: int
+
+    def useful_arcs(self, threshold: float) -> np.ndarray:
+        """``(n, n) bool``: arcs that a path costing ``threshold`` or more may use."""
+        slack = 1e-9 * max(1.0, abs(self.bound)) + 1e-7
+        with np.errstate(invalid="ignore"):
+            return np.isfinite(self.reduced) & (
+                self.bound + np.minimum(self.reduced, 0.0) >= threshold - slack
+            )
+
+
+def simple_bound(cost: np.ndarray, max_visits: int = 1) -> float:
+    """A cheap upper bound on every trajectory: each point is left at most
+    ``max_visits`` times, each time by a different arc.
+
+    Parameters
+    ----------
+    cost : (n, n) float
+        NaN where there is no arc.
+    max_visits : int
+
+    Returns
+    -------
+    float
+        The smaller of the sums, over points, of the ``max_visits`` best
+        positive arcs out of / into each point.
+    """
+    positive = np.where(np.isnan(cost), 0.0, np.maximum(cost, 0.0))
+    k = min(max_visits, max(cost.shape[0] - 1, 1))
+    best_out = -np.sort(-positive, axis=1)[:, :k].sum()
+    best_in = -np.sort(-positive, axis=0)[:k, :].sum()
+    return float(min(best_out, best_in))
+
+
+def lp_bound(
+    cost: np.ndarray,
+    start: int | None = None,
+    end: int | None = None,
+    deadline: float | None = None,
+    max_rounds: int = 60,
+) -> LpBound:
+    """Upper bound and reduced costs of the loop-free path LP.
+
+    Parameters
+    ----------
+    cost : (n, n) float
+        Arc costs, NaN where there is no arc.
+    start, end : int or None
+        Fixed first / last point.
+    deadline : float, optional
+        ``time.perf_counter()`` value after which no new LP round starts.
+    max_rounds : int
+        At most this many LP solves (a deterministic budget).
+
+    Returns
+    -------
+    LpBound
+    """
+    n = cost.shape[0]
+    arcs = np.isfinite(cost)
+    np.fill_diagonal(arcs, False)
+    c = np.where(arcs, cost, 0.0)
+    s_ub = np.ones(n) if start is None else np.eye(n)[start]
+    e_ub = np.ones(n) if end is None else np.eye(n)[end]
+    columns = _first_columns(c, arcs)
+    cuts: list[tuple[np.ndarray, int]] = []
+    best = None
+    rounds = 0
+    while rounds < max_rounds:
+        if deadline is not None and rounds and time.perf_counter() > deadline:
+            break
+        rounds += 1
+        rows, cols = np.nonzero(columns)
+        x, y, duals = _solve_lp(c[rows, cols], rows, cols, n, s_ub, e_ub, cuts)
+        if duals is None:
+            break
+        bound, reduced = _lagrangian(c, arcs, s_ub, e_ub, cuts, duals)
+        if best is None or bound < best[0]:
+            flow = np.zeros((n, n))
+            flow[rows, cols] = x
+            best = (bound, reduced, flow)
+        new_cuts = _violated_cuts(x, rows, cols, y, n, cuts)
+        priced = _price(reduced, columns)
+        if not new_cuts and not priced.any():
+            break
+        cuts.extend(new_cuts)
+        columns |= priced
+    if best is None:
+        bound = simple_bound(cost)
+        reduced = np.where(arcs, 0.0, np.nan)
+        return LpBound(bound, reduced, np.zeros((n, n)), rounds, len(cuts), int(columns.sum()))
+    bound, reduced, flow = best
+    reduced = np.where(arcs, reduced, np.nan)
+    return LpBound(float(bound), reduced, flow, rounds, len(cuts), int(columns.sum()))
+
+
+def _first_columns(c: np.ndarray, arcs: np.ndarray) -> np.ndarray:
+    """Each point's best arcs out and in (every arc for small graphs)."""
+    n = c.shape[0]
+    if n <= 2 * _START_ARCS:
+        return arcs.copy()
+    value = np.where(arcs, c, -np.inf)
+    keep = np.zeros_like(arcs)
+    out_best = np.argpartition(-value, _START_ARCS, axis=1)[:, :_START_ARCS]
+    keep[np.arange(n)[:, None], out_best] = True
+    in_best = np.argpartition(-value, _START_ARCS, axis=0)[:_START_ARCS, :]
+    keep[in_best, np.arange(n)[None, :]] = True
+    return keep & arcs
+
+
+def _solve_lp(obj, rows, cols, n, s_ub, e_ub, cuts):
+    """Solve the restricted LP with GLOP; (x, y, duals) or (None, None, None).
+
+    Variable order: arcs, s (n), e (n), y (n). Constraint order: out (n),
+    in (n), sum s, sum e, cuts.
+    """
+    m = rows.size
+    request = linear_solver_pb2.MPModelRequest()
+    request.solver_type = linear_solver_pb2.MPModelRequest.GLOP_LINEAR_PROGRAMMING
+    model = request.model
+    model.maximize = True
+    add = model.variable.add
+    for value in obj.tolist():
+        add(lower_bound=0.0, upper_bound=1.0, objective_coefficient=value)
+    for ub in np.concatenate((s_ub, e_ub, np.ones(n))).tolist():
+        add(lower_bound=0.0, upper_bound=ub)
+    s0, e0, y0 = m, m + n, m + 2 * n
+    arc_ids = np.arange(m)
+    out_of = _group(rows, n, arc_ids)
+    into = _group(cols, n, arc_ids)
+    for i in range(n):
+        ct = model.constraint.add(lower_bound=0.0, upper_bound=0.0)
+        ct.var_index.extend(out_of[i] + [e0 + i, y0 + i])
+        ct.coefficient.extend([1.0] * len(out_of[i]) + [1.0, -1.0])
+    for i in range(n):
+        ct = model.constraint.add(lower_bound=0.0, upper_bound=0.0)
+        ct.var_index.extend(into[i] + [s0 + i, y0 + i])
+        ct.coefficient.extend([1.0] * len(into[i]) + [1.0, -1.0])
+    for first in (s0, e0):
+        ct = model.constraint.add(lower_bound=1.0, upper_bound=1.0)
+        ct.var_index.extend(range(first, first + n))
+        ct.coefficient.extend([1.0] * n)
+    for members, k in cuts:
+        inside = np.flatnonzero(members[rows] & members[cols])
+        ys = [y0 + int(i) for i in np.flatnonzero(members) if i != k]
+        ct = model.constraint.add(lower_bound=-np.inf, upper_bound=0.0)
+        ct.var_index.extend(inside.tolist() + ys)
+        ct.coefficient.extend([1.0] * inside.size + [-1.0] * len(ys))
+    response = linear_solver_pb2.MPSolutionResponse()
+    pywraplp.Solver.SolveWithProto(request, response)
+    if response.status != linear_solver_pb2.MPSOLVER_OPTIMAL:
+        return None, None, None
+    values = np.array(response.variable_value)
+    return values[:m], values[y0:], np.array(response.dual_value)
+
+
+def _group(keys: np.ndarray, n: int, ids: np.ndarray) -> list[list[int]]:
+    order = np.argsort(keys, kind="stable")
+    splits = np.searchsorted(keys[order], np.arange(1, n))
+    return [part.tolist() for part in np.split(ids[order], splits)]
+
+
+def _lagrangian(c, arcs, s_ub, e_ub, cuts, duals):
+    """Bound and ``(n, n)`` reduced costs of the multipliers ``duals``.
+
+    Dualizing every constraint with its multiplier (cut multipliers clipped
+    at 0, so that each dualized cut only adds) leaves a problem separable
+    per variable in [0, ub]: its maximum, ``constant + sum ub * max(rc, 0)``,
+    bounds every path.
+    """
+    n = c.shape[0]
+    u, v = duals[:n], duals[n : 2 * n]
+    alpha, beta = duals[2 * n], duals[2 * n + 1]
+    lam = np.maximum(duals[2 * n + 2 :], 0.0)
+    reduced = c - u[:, None] - v[None, :]
+    y_rc = u + v
+    for (members, k), weight in zip(cuts, lam):
+        if weight > 0.0:
+            idx = np.flatnonzero(members)
+            reduced[np.ix_(idx, idx)] -= weight
+            y_rc[idx] += weight
+            y_rc[k] -= weight
+    s_rc = -v - alpha
+    e_rc = -u - beta
+    positive = np.where(arcs, np.maximum(reduced, 0.0), 0.0)
+    bound = (
+        alpha + beta + positive.sum()
+        + (s_ub * np.maximum(s_rc, 0.0)).sum()
+        + (e_ub * np.maximum(e_rc, 0.0)).sum()
+        + np.maximum(y_rc, 0.0).sum()
+    )
+    return float(bound), reduced
+
+
+def _price(reduced: np.ndarray, columns: np.ndarray) -> np.ndarray:
+    """Arcs outside the LP with a positive reduced cost: each point's best few."""
+    eps = 1e-7 * max(1.0, float(np.nanmax(np.abs(reduced))) if reduced.size else 1.0)
+    candidate = np.where(~columns & np.isfinite(reduced), reduced, -np.inf)
+    candidate[candidate <= eps] = -np.inf
+    picked = np.zeros_like(columns)
+    if not np.isfinite(candidate).any():
+        return picked
+    n = reduced.shape[0]
+    k = min(_PRICE_ARCS, n - 1)
+    best = np.argpartition(-candidate, k - 1, axis=1)[:, :k]
+    rows = np.repeat(np.arange(n), k)
+    flat = best.ravel()
+    ok = np.isfinite(candidate[rows, flat])
+    picked[rows[ok], flat[ok]] = True
+    return picked
+
+
+def _violated_cuts(x, rows, cols, y, n, known):
+    """Subtour cuts violated by the LP solution, from its support's components."""
+    seen = {(members.tobytes(), k) for members, k in known}
+    found = []
+    for threshold in _THRESHOLDS:
+        keep = x > threshold
+        for members in _components(rows[keep], cols[keep], n):
+            if members.sum() < 2:
+                continue
+            k = int(np.argmax(np.where(members, y, -np.inf)))
+            inside = members[rows] & members[cols]
+            violation = x[inside].sum() - (y[members].sum() - y[k])
+            key = (members.tobytes(), k)
+            if violation > _CUT_EPS and key not in seen:
+                seen.add(key)
+                found.append((members, k))
+    return found
+
+
+def _components(a: np.ndarray, b: np.ndarray, n: int) -> list[np.ndarray]:
+    """Connected components (as ``(n,) bool`` masks) of the undirected edges a-b."""
+    parent = np.arange(n)
+
+    def root(i):
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for i, j in zip(a.tolist(), b.tolist()):
+        ri, rj = root(i), root(j)
+        if ri != rj:
+            parent[ri] = rj
+    roots = np.array([root(i) for i in range(n)])
+    return [roots == r for r in np.unique(roots)]
