@@ -385,3 +385,14 @@ def test_structure_check_catches(mutate, expected):
     broken = mutate(_good())
     assert broken != _good()
     assert any(expected in p for p in structure_problems(broken, "tool0")), structure_problems(broken, "tool0")
+
+
+def test_programs_are_ascii_even_for_non_ascii_names():
+    from robtest.emit.urscript import emit_urscript
+
+    plan = make_plan([("Bördel-1", (1, 2, 3), None), ("点", (4, 5, 6), None)], scene="Zelle ü")
+    for text in (emit_rapid(plan), emit_urscript(plan)):
+        assert text.isascii()
+    names = rapid_point_names(plan)
+    assert names == {"Bördel-1": "B_rdel_1", "点": "p_"}
+    assert '!   "B\\u00f6rdel-1" -> B_rdel_1' in emit_rapid(plan)
