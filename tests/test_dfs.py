@@ -117,3 +117,10 @@ def test_min_cost_above_every_trajectory_is_infeasible():
     optimum = best_loop_free_cost(graph.cost)
     solution = solve_dfs(graph, SearchOptions(min_cost=optimum + 1.0))
     assert solution.status == "infeasible" and solution.path == () and solution.cost is None
+
+
+def test_a_single_point_graph():
+    graph = random_graph(np.random.default_rng(0), 1, 1.0)
+    solution = solve_dfs(graph, SearchOptions())
+    assert (solution.status, solution.path, solution.cost, solution.bound) == ("optimal", (0,), 0.0, 0.0)
+    assert solve_dfs(graph, SearchOptions(min_cost=1.0)).status == "infeasible"

@@ -12,7 +12,7 @@ from importlib import import_module
 import numpy as np
 import pytest
 
-from oracle import best_by_enumeration, best_loop_free_cost, random_graph
+from oracle import best_by_enumeration, best_loop_free_cost, graph_from_costs, random_graph
 from robtest.solve import SOLVERS, SearchOptions, get_solver
 from robtest.solve.validate import check_solution, cost_tolerance
 
@@ -39,6 +39,10 @@ def random_case(seed: int):
         n = int(rng.integers(2, 9))
         density = float(rng.uniform(0.3, 0.95))
     graph = random_graph(rng, n, density, integer_costs=seed % 4 == 0)
+    if seed % 7 == 6:  # free moves (cost 0) are allowed and must not confuse a bound
+        cost = graph.cost.copy()
+        cost[rng.random(cost.shape) < 0.4] = 0.0
+        graph = graph_from_costs(np.where(np.isfinite(graph.cost), cost, np.nan))
     kind = seed % 5
     start = int(rng.integers(n)) if kind in (1, 3, 4) else None
     end = int(rng.integers(n)) if kind in (2, 3) else None
