@@ -216,3 +216,75 @@ def test_geometry_points_examples_run():
 
     failures, tried = doctest.testmod(mod, raise_on_error=False)
     assert failures == 0 and tried > 0
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_random_scenes_are_valid_scene_files(seed, tmp_path):
+    from robtest.bench.instances import random_scene, scene_yaml
+
+    data = random_scene(300, 11, seed)
+    path = tmp_path / "random.yaml"
+    path.write_text(scene_yaml(data))
+    scene = load_scene(path)
+    assert scene.names == tuple(p["name"] for p in data["points"])
+    # exact reading is test_numbers_are_read_exactly's job (it needs a fresh process)
+    np.testing.assert_allclose(scene.positions, [p["at"] for p in data["points"]], rtol=1e-15)
+    assert [z.name for z in scene.zones] == [z["name"] for z in data["zones"]]
+
+
+EXACT = """
+import sys
+from robtest.scene import load_scene
+scene = load_scene(sys.argv[1])
+print(" ".join(float(v).hex() for v in scene.positions[:, 0]), float(scene.cost[0, 1]).hex())
+"""
+
+
+def _numbers_read_in_a_fresh_process(path: Path) -> list[str]:
+    import subprocess
+    import sys
+
+    proc = subprocess.run([sys.executable, "-c", EXACT, str(path)], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    return proc.stdout.split()
+
+
+# decimal -> the double nearest to it, worked out once in a process with the
+# default rounding; the first is read one ulp off under upward rounding
+DIGITS = {
+    "988.8000000000001": "0x1.ee66666666667p+9",
+    "-453.40000000000003": "-0x1.c566666666667p+8",
+    "0.30000000000000004": "0x1.3333333333334p-2",
+    "123.45678901234567": "0x1.edd3c07fb4c98p+6",
+}
+
+
+@pytest.mark.parametrize(
+    "zones",
+    [
+        "[]",
+        pytest.param(
+            "[{name: blob, implicit: {inequalities: ['x^2 + y^2 + z^2 <= 10^2']}}]",
+            marks=pytest.mark.xfail(
+                strict=True,
+                reason="importing codac leaves the FPU rounding upward for the whole process; "
+                "geometry.expr/implicit must restore round-to-nearest",
+            ),
+        ),
+    ],
+    ids=["closed-form zones", "implicit zone"],
+)
+def test_numbers_are_read_exactly(zones, tmp_path):
+    # inline points, then CSV files read after the zones (after codac is imported, if it is)
+    path = tmp_path / "s.yaml"
+    path.write_text(
+        "robtest: 1\nworkspace: {sphere: {center: [0, 0, 0], radius: 2000}}\n"
+        f"zones: {zones}\npoints: {{csv: pts.csv}}\ncost: {{table: costs.csv}}\n"
+    )
+    rows = "".join(f"q{i},{d},0,500\n" for i, d in enumerate(DIGITS))
+    (tmp_path / "pts.csv").write_text("name,x,y,z\n" + rows)
+    (tmp_path / "costs.csv").write_text("from,to,cost\nq0,q1,988.8000000000001\n")
+    assert _numbers_read_in_a_fresh_process(path) == [*DIGITS.values(), DIGITS["988.8000000000001"]]
+    path.write_text(path.read_text().replace("{csv: pts.csv}", "[" + ", ".join(
+        f"{{name: q{i}, at: [{d}, 0, 500]}}" for i, d in enumerate(DIGITS)) + "]"))
+    assert _numbers_read_in_a_fresh_process(path) == [*DIGITS.values(), DIGITS["988.8000000000001"]]

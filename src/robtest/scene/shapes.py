@@ -17,7 +17,6 @@ import numpy as np
 
 from ..geometry.frames import matrix_from_quaternion
 from .fields import Field, format_number
-from .implicit import parse_implicit
 from .model import Box, Capsule, Cylinder, Shape, Sphere
 
 __all__ = [
@@ -28,6 +27,7 @@ __all__ = [
     "parse_box",
     "parse_cylinder",
     "parse_capsule",
+    "parse_implicit",
 ]
 
 ShapeParser = Callable[[Field], "Shape | None"]
@@ -108,6 +108,18 @@ def parse_capsule(f: Field) -> Capsule | None:
     """Capsule ``{from, to, radius}``: the segment swept by a ball."""
     parts = _parse_axis_shape(f, "capsule")
     return Capsule(*parts) if parts else None
+
+
+def parse_implicit(f: Field):
+    """``{inequalities, box?}``: see :mod:`robtest.scene.implicit`, imported on first use.
+
+    It needs codac, and importing codac leaves the FPU rounding upward for the
+    whole process (every later ``float("0.1")`` and numpy operation rounds up):
+    scenes without implicit zones must not pay for that.
+    """
+    from .implicit import parse_implicit as parse
+
+    return parse(f)
 
 
 #: Zone kinds: the key in a zone's mapping -> its parser.
