@@ -398,3 +398,25 @@ def test_a_point_with_a_bad_position_is_still_known_by_name(tmp_path):
 def test_huge_integer_is_not_finite(tmp_path):
     problems = problems_of(edited(clearance=10**400), tmp_path=tmp_path)
     assert len(problems) == 1 and "clearance: must be a finite number" in problems[0]
+
+
+@pytest.mark.parametrize(
+    "make, pattern",
+    [
+        (lambda p: p.mkdir(), r"cost\.table: is a folder, not a file: .*costs\.csv"),
+        (lambda p: p.write_bytes(b"from,to,cost\n\xff\xfe,b,1\n"), r"cost\.table: not a UTF-8 text file: .*costs\.csv"),
+    ],
+    ids=["folder", "binary"],
+)
+def test_unreadable_table(make, pattern, tmp_path):
+    make(tmp_path / "costs.csv")
+    problems = problems_of(edited(cost={"table": "costs.csv"}), tmp_path=tmp_path)
+    assert len(problems) == 1 and re.search(pattern, problems[0]), problems
+
+
+def test_unreadable_scene_file(tmp_path):
+    (tmp_path / "bin.yaml").write_bytes(b"robtest: 1\n\xff\n")
+    with pytest.raises(SceneError, match=r"bin\.yaml: not a UTF-8 text file"):
+        load_scene(tmp_path / "bin.yaml")
+    with pytest.raises(SceneError, match=r"is a folder, not a scene file"):
+        load_scene(tmp_path)
