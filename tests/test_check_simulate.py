@@ -8,7 +8,7 @@ import pytest
 from robtest.check.compare import check_execution, thresholds_for
 from robtest.check.motion import ideal_trajectory
 from robtest.check.simulate import FaultError, parse_fault, simulate
-from robtest.check.trace import csv_from_trace
+from robtest.check.trace import Trace, csv_from_trace
 from robtest.io import read_json
 from robtest.plan import plan_from_dict
 
@@ -45,8 +45,8 @@ def test_ideal_trace_passes_with_zero_deviation(plan):
     assert report.passed
     assert failures(report) == NOTHING
     assert report.max_mm < 1e-9
-    # The log is sampled, the ideal arrival is not on the grid: at most one period off.
-    assert max(abs(p.delay_s) for p in report.points) <= PERIOD_S
+    # The arrival is measured by interpolating a level crossing between samples.
+    assert max(abs(p.delay_s) for p in report.points) <= 0.1 * PERIOD_S
 
 
 def test_lag_fails_time_not_position(plan):
@@ -98,6 +98,18 @@ def test_noise_below_the_threshold_passes(plan):
     report = judge(plan, "noise:0.05")
     assert report.passed
     assert 0 < report.max_mm < 1.0
+
+
+def test_a_noisy_robot_standing_still_at_the_end_is_not_late(plan):
+    # Noise picks a random "closest" sample in a long wait; the time must not follow it.
+    trace = simulate(plan, [parse_fault("noise:0.05")], seed=3)
+    rng = np.random.default_rng(4)
+    wait = np.arange(1, 501) * PERIOD_S + trace.times_s[-1]
+    still = trace.positions_mm[-1] + rng.normal(0, 0.05, (len(wait), 3))
+    waiting = Trace(np.concatenate([trace.times_s, wait]), np.vstack([trace.positions_mm, still]))
+    report = check_execution(plan, waiting)
+    assert report.passed
+    assert abs(report.points[-1].delay_s) < 0.02
 
 
 def test_miss_fails_that_point_and_its_moves(plan):

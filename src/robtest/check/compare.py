@@ -14,13 +14,14 @@ Contract:
 - **Reaching a point**: the points are looked for in the plan's order, each
   after the time the previous one was reached (or, for a point never
   reached, after the last one that was). A point is reached when the trace
-  comes within ``reach_radius_mm`` of it. Its closest approach is the
-  nearest sample before the trace goes more than twice that radius away; its
-  time is that of the first sample within :data:`ARRIVAL_TOLERANCE` x
-  ``max_deviation_mm`` of the closest approach (a robot that stops, or
-  overshoots and comes back, has reached the point the first time), refined
-  between that sample and its neighbours. Its delay is observed minus ideal
-  time.
+  comes within ``reach_radius_mm`` of it; its closest approach is the
+  nearest sample before the trace goes more than twice that radius away.
+  Its time is measured where the trace first comes within the closest
+  approach plus :data:`ARRIVAL_MARGIN` x ``max_deviation_mm`` of it
+  (interpolated between samples), against the moment the ideal motion is
+  that far from it: a level crossing on the approach, which noise, a stop,
+  or an overshoot and return do not move. The delay is observed minus ideal
+  time; the observed arrival reported is the ideal arrival plus the delay.
 - **Time origin**: ``align="start"``: the log's first sample is the
   program's start (what ``robtest simulate`` writes); ``align="departure"``:
   the moment the trace first gets ``reach_radius_mm`` from the first point is
@@ -51,7 +52,7 @@ __all__ = [
     "DEFAULT_MAX_DEVIATION_MM",
     "DEFAULT_MAX_DELAY_S",
     "REACH_RADIUS_FACTOR",
-    "ARRIVAL_TOLERANCE",
+    "ARRIVAL_MARGIN",
     "ALIGNMENTS",
     "Thresholds",
     "thresholds_for",
@@ -69,10 +70,10 @@ DEFAULT_MAX_DELAY_S = 0.1
 #: Default reach radius, in position thresholds: a point the trace never comes
 #: this close to was skipped, not merely missed by a little.
 REACH_RADIUS_FACTOR = 10.0
-#: A point is reached at the first sample this close (in position thresholds)
-#: to its closest approach: small enough to keep the time to a few ms at a
-#: stop, large enough for the jitter of a robot standing still.
-ARRIVAL_TOLERANCE = 0.05
+#: Where a point's time is measured: this many position thresholds beyond the
+#: closest approach. Far enough out for noise, near enough to the stop that
+#: the approach is still on the same straight line.
+ARRIVAL_MARGIN = 0.5
 ALIGNMENTS = ("start", "departure")
 
 
@@ -116,7 +117,9 @@ class PointVerdict:
 
     ``index`` is its place in the path (0 = start); ``observed_s`` and
     ``delay_s`` are None when it was never reached; ``closest_mm`` is the
-    closest approach of a sample (searched after the previous point's time).
+    closest approach of a sample (searched after the previous point's time)
+    and ``closest_s`` when it happened (None when never reached): the edge
+    between the samples of the move that arrives and the one that leaves.
     """
 
     index: int
@@ -128,6 +131,7 @@ class PointVerdict:
     reached: bool
     position_ok: bool
     time_ok: bool
+    closest_s: float | None = None
 
     @property
     def passed(self) -> bool:
@@ -341,17 +345,25 @@ def _deviation_by_move(ideal: IdealTrajectory, times: np.ndarray, positions: np.
     for before, after in zip(reached, reached[1:] + [None]):
         first = min(before.index + 1, last)
         final = after.index if after is not None else last
-        edges.append((before.observed_s, first, max(first, final)))
+        edges.append((before.closest_s, first, max(first, final)))
     deviation = np.empty(len(times))
     move = np.empty(len(times), dtype=int)
     opens = np.array([e[0] for e in edges])
-    window = np.searchsorted(opens, times, side="right") - 1
+    window = np.searchsorted(opens, times, side="left") - 1
     for w, (_, first, final) in enumerate(edges):
         mine = window == w
         if mine.any():
             d, segment = polyline_distance(positions[mine], ideal.points[first - 1:final + 1])
             deviation[mine] = d
             move[mine] = first + segment
+    # The closest sample to a stop may be just before or just after it: it
+    # belongs to whichever of the arriving and the leaving move it is nearer.
+    for point in reached:
+        if 0 < point.index < last:
+            n = int(np.searchsorted(times, point.closest_s))
+            d, segment = polyline_distance(positions[n:n + 1],
+                                           ideal.points[point.index - 1:point.index + 2])
+            deviation[n], move[n] = d[0], point.index + int(segment[0])
     return deviation, move
 
 
@@ -385,32 +397,22 @@ def _reach_points(ideal: IdealTrajectory, times: np.ndarray, positions: np.ndarr
         end = first + int(leaving[0]) if leaving.size else distance.size
         approach = distance[first:end]
         closest = float(approach.min())
-        tolerance = ARRIVAL_TOLERANCE * thresholds.max_deviation_mm
-        j = cursor + first + int(np.flatnonzero(approach <= closest + tolerance)[0])
-        observed = _closest_time(times, positions, j, point)
-        delay = observed - ideal_s
+        level = closest + ARRIVAL_MARGIN * thresholds.max_deviation_mm
+        i = first + int(np.flatnonzero(approach <= level)[0])
+        crossed_s = float(times[cursor + i])
+        if i > 0 and distance[i - 1] > level:
+            before, after = distance[i - 1], distance[i]
+            crossed_s -= (level - after) / (before - after) * float(times[cursor + i]
+                                                                    - times[cursor + i - 1])
+        # The ideal motion is that far from point k that long before reaching it.
+        to_go_s = ideal.time_to_travel_s(k, level) if k > 0 else 0.0
+        delay = float(crossed_s + to_go_s - ideal_s)
+        nearest = cursor + first + int(np.argmin(approach))
         verdicts.append(PointVerdict(
-            k, name, ideal_s, observed, delay, closest, reached=True,
-            position_ok=closest <= thresholds.max_deviation_mm,
-            time_ok=k == 0 or abs(delay) <= thresholds.max_delay_s,
+            k, name, ideal_s, ideal_s + delay, delay, closest, reached=True,
+            position_ok=bool(closest <= thresholds.max_deviation_mm),
+            time_ok=bool(k == 0 or abs(delay) <= thresholds.max_delay_s),
+            closest_s=float(times[nearest]),
         ))
-        cursor = j
+        cursor = nearest
     return verdicts
-
-
-def _closest_time(times: np.ndarray, positions: np.ndarray, j: int, point: np.ndarray) -> float:
-    """The time the trace, straight between samples, passes closest to ``point`` near sample j."""
-    best_d, best_t = float(np.linalg.norm(positions[j] - point)), float(times[j])
-    for a in (j - 1, j):
-        b = a + 1
-        if a < 0 or b >= len(times):
-            continue
-        span = positions[b] - positions[a]
-        span2 = float(span @ span)
-        if span2 == 0.0:
-            continue
-        u = min(1.0, max(0.0, float((point - positions[a]) @ span) / span2))
-        d = float(np.linalg.norm(positions[a] + u * span - point))
-        if d < best_d:
-            best_d, best_t = d, float(times[a] + u * (times[b] - times[a]))
-    return best_t

@@ -147,6 +147,25 @@ class IdealTrajectory:
         start = self.points[move]
         return start + fraction[:, None] * (self.points[move + 1] - start)
 
+    def time_to_travel_s(self, move: int, distance_mm: float) -> float:
+        """How long move ``move`` (1-based: from point move-1) takes to cover ``distance_mm``.
+
+        The profile is symmetric, so this is also how long before its end
+        the move is ``distance_mm`` from its end point. Clamped to the move's
+        duration.
+        """
+        a = self.acceleration_mm_s2
+        length = float(self.lengths_mm[move - 1])
+        peak = float(self.peak_speed_mm_s[move - 1])
+        total = float(self.arrival_s[move] - self.arrival_s[move - 1])
+        ramp_mm = 0.5 * peak**2 / a
+        d = min(max(distance_mm, 0.0), length)
+        if d <= ramp_mm:
+            return float(np.sqrt(2.0 * d / a))
+        if d <= length - ramp_mm:
+            return peak / a + (d - ramp_mm) / peak
+        return total - float(np.sqrt(2.0 * (length - d) / a))
+
     def departure_s(self, distance_mm: float) -> float:
         """When the robot first gets ``distance_mm`` away from the first point, s.
 
@@ -155,15 +174,7 @@ class IdealTrajectory:
         """
         if len(self.points) < 2 or self.lengths_mm[0] < distance_mm:
             return float("inf")
-        a = self.acceleration_mm_s2
-        peak = self.peak_speed_mm_s[0]
-        ramp_mm = 0.5 * peak**2 / a
-        if distance_mm <= ramp_mm:
-            return float(np.sqrt(2.0 * distance_mm / a))
-        if distance_mm <= self.lengths_mm[0] - ramp_mm:
-            return float(peak / a + (distance_mm - ramp_mm) / peak)
-        total = self.arrival_s[1]
-        return float(total - np.sqrt(2.0 * (self.lengths_mm[0] - distance_mm) / a))
+        return self.time_to_travel_s(1, distance_mm)
 
 
 def trajectory_through(names, points: np.ndarray, speed_mm_s: float,
