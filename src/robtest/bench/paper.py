@@ -201,6 +201,10 @@ def _search(graph, solver: str, time_limit_s: float) -> dict:
         "bound": solution.bound,
         "time_s": round(elapsed, 6),
         "trace": trace,
+        "stats": {
+            k: v for k, v in solution.stats.items()
+            if isinstance(v, (bool, int, str)) or (isinstance(v, float) and math.isfinite(v))
+        },
     }
 
 
