@@ -5,13 +5,13 @@ from __future__ import annotations
 import doctest
 import math
 
-import codac
 import numpy as np
 import pytest
 
 from robtest.errors import RobtestError
 from robtest.geometry import expr
 from robtest.geometry.expr import ExpressionError, parse_expression, parse_inequality
+from robtest.geometry.intervals import codac, restoring_rounding
 
 
 def value(text: str, x=0.0, y=0.0, z=0.0) -> float:
@@ -77,14 +77,15 @@ EXPRESSIONS = [
 def test_codac_enclosure_contains_numpy_value(text):
     """Two independent evaluations: numpy floats and codac intervals at the same points."""
     node = parse_expression(text)
-    v = codac.VectorVar(3)
-    f = codac.AnalyticFunction([v], node.to_codac({"x": v[0], "y": v[1], "z": v[2]}))
     rng = np.random.default_rng(7)
     points = rng.uniform(-600, 600, (200, 3))
     numpy_values = node.evaluate({"x": points[:, 0], "y": points[:, 1], "z": points[:, 2]})
+    with restoring_rounding():
+        v = codac.VectorVar(3)
+        f = codac.AnalyticFunction([v], node.to_codac({"x": v[0], "y": v[1], "z": v[2]}))
+        enclosures = [f.eval(codac.IntervalVector(codac.Vector(p.tolist()))) for p in points]
     checked = 0
-    for p, expected in zip(points, np.broadcast_to(numpy_values, len(points))):
-        enclosure = f.eval(codac.IntervalVector(codac.Vector(p.tolist())))
+    for p, expected, enclosure in zip(points, np.broadcast_to(numpy_values, len(points)), enclosures):
         if np.isnan(expected):
             assert enclosure.is_empty(), (p, text)
             continue

@@ -395,3 +395,26 @@ def test_random_scene_written_as_inequalities_gives_the_same_graph(seed):
     for stats in twin.zone_stats:
         assert stats.free + stats.blocked + stats.undecided > 0
         assert stats.time_s > 0
+
+
+def test_float_rounding_is_left_to_nearest():
+    """codac switches the process to upward rounding; robtest must switch it back."""
+    from robtest.geometry.intervals import NEAREST, current_rounding
+
+    shape = Implicit(("x^2 + y^2 + z^2 <= 100^2",))
+    compile_region(shape).zone_status([[0.0, 0, 0]], [[500.0, 0, 0]])
+    implicit_workspace_status(shape, [[0.0, 0, 0]], [[500.0, 0, 0]])
+    implicit_point_distance(np.zeros((1, 3)), shape)
+    scene_from_dict(
+        {
+            "robtest": 1,
+            "workspace": {"implicit": {"inequalities": ["x^2 + y^2 + z^2 <= 1000^2"]}},
+            "zones": [{"name": "ball", "implicit": {"inequalities": ["x^2 + y^2 <= 10^2"]}}],
+            "points": [{"name": "p", "at": [500, 0, 0]}],
+        }
+    )
+    if current_rounding() is not None:
+        assert current_rounding() == NEAREST
+    # parsed and computed at run time, both exact under round-to-nearest only
+    assert float("2.38") == float.fromhex("0x1.30a3d70a3d70ap+1")
+    assert float("2") / float("3") == float.fromhex("0x1.5555555555555p-1")

@@ -25,7 +25,8 @@ A tree is evaluated two ways that must agree: :meth:`Expr.evaluate` over
 numpy arrays (for sampling and tests), where a point at which the expression
 is undefined (``sqrt`` of a negative number, division by zero) gives NaN, and
 :meth:`Expr.to_codac`, which builds the same expression for codac's interval
-contractors, where such points are outside the function's domain. Either way
+contractors, where such points are outside the function's domain (call it
+inside :func:`.intervals.restoring_rounding`). Either way
 an undefined point is not in the region.
 
 :meth:`Expr.domain_conditions` lists where each sub-expression must lie for
@@ -44,10 +45,10 @@ import re
 from dataclasses import dataclass
 from typing import Callable
 
-import codac
 import numpy as np
 
 from ..errors import RobtestError
+from .intervals import codac
 
 __all__ = [
     "ExpressionError",

@@ -34,11 +34,11 @@ from __future__ import annotations
 import weakref
 from dataclasses import dataclass
 
-import codac
 import numpy as np
 
 from ..scene.model import Implicit
 from .expr import Inequality, parse_inequality
+from .intervals import codac, restoring_rounding
 from .status import BLOCKED, FREE, UNDECIDED
 
 __all__ = [
@@ -78,11 +78,12 @@ DEFAULT_LIMITS = RefutationLimits()
 
 
 #: The closure of the set where a domain condition fails, by kind.
-_VIOLATION = {
-    "nonnegative": codac.Interval(-codac.oo, 0.0),  # u < 0
-    "positive": codac.Interval(-codac.oo, 0.0),  # u <= 0
-    "nonzero": codac.Interval(0.0, 0.0),  # u == 0
-}
+with restoring_rounding():
+    _VIOLATION = {
+        "nonnegative": codac.Interval(-codac.oo, 0.0),  # u < 0
+        "positive": codac.Interval(-codac.oo, 0.0),  # u <= 0
+        "nonzero": codac.Interval(0.0, 0.0),  # u == 0
+    }
 
 
 def _scalar(expression, v):
@@ -113,6 +114,10 @@ class ImplicitRegion:
     """
 
     def __init__(self, shape: Implicit):
+        with restoring_rounding():
+            self._compile(shape)
+
+    def _compile(self, shape: Implicit) -> None:
         self.inequalities: tuple[Inequality, ...] = tuple(
             parse_inequality(text) for text in shape.inequalities
         )
@@ -246,15 +251,19 @@ class ImplicitRegion:
         """Status of each segment given its t range (NaN: none) and sampled candidates."""
         out = np.full(len(a), FREE, dtype=np.int8)
         lengths = np.linalg.norm(b - a, axis=1)
-        for i in np.flatnonzero(~np.isnan(t_ranges[:, 0])):
-            seg = codac.IntervalVector(codac.Vector([0.0, *a[i], *b[i]]))
-            if not np.isnan(candidate[i]) and proved_at(seg, float(candidate[i])):
-                out[i] = BLOCKED
-                continue
-            out[i] = self._refute(
-                ctc, proved_at, seg, tuple(t_ranges[i]), float(lengths[i]), limits
-            )
+        todo = np.flatnonzero(~np.isnan(t_ranges[:, 0]))
+        with restoring_rounding():
+            for i in todo:
+                out[i] = self._status(a[i], b[i], tuple(t_ranges[i]), float(lengths[i]),
+                                      ctc, proved_at, float(candidate[i]), limits)
         return out
+
+    def _status(self, a, b, t_range, length, ctc, proved_at, candidate, limits) -> int:
+        """One segment, inside :func:`restoring_rounding`."""
+        seg = codac.IntervalVector(codac.Vector([0.0, *a, *b]))
+        if not np.isnan(candidate) and proved_at(seg, candidate):
+            return BLOCKED
+        return self._refute(ctc, proved_at, seg, t_range, length, limits)
 
     def zone_status(self, a, b, limits: RefutationLimits = DEFAULT_LIMITS) -> np.ndarray:
         """Status of each segment against the region as a forbidden zone.
