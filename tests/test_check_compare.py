@@ -101,6 +101,7 @@ def test_report_table_and_json(plan):
     rows = {line.split()[0]: line for line in table.splitlines()[4:9]}
     assert rows["1"].endswith("pass") and rows["2"].endswith("FAIL")
     assert "move 2 (p20 -> p30): point p30 never reached" in table
+    assert table.index("point p30 never reached") < table.index("move 2 (p20 -> p30): deviation")
     assert table.rstrip().endswith("FAIL: 3 of 4 moves failed")
     data = report.to_dict()
     assert data["passed"] is False and data["scene"] == "square"

@@ -88,6 +88,41 @@ def write_files(run: DemoRun) -> list[str]:
     return [f"wrote      {path}" for path in run.written]
 
 
+#: The fault the demo's simulated execution suffers: it skips the middle point.
+DEMO_FAULTS = ("miss",)
+#: Failed moves the demo prints before it only counts the rest.
+DEMO_FAILURES_SHOWN = 4
+
+
+def check_simulated_executions(run: DemoRun) -> list[str]:
+    """Simulate the program, faultless then with :data:`DEMO_FAULTS`, and judge both."""
+    from .check import check_execution, parse_fault, simulate
+    from .emit.outputs import RESULT_NAME
+
+    if len(run.plan.path) < 2:
+        return ["check      nothing to execute: the trajectory has no move"]
+    clean = check_execution(run.plan, simulate(run.plan))
+    faults = [parse_fault(text) for text in DEMO_FAULTS]
+    faulty = check_execution(run.plan, simulate(run.plan, faults))
+    lines = [
+        f"check      simulated execution: {'PASS' if clean.passed else 'FAIL'}, "
+        f"{len(clean.times_s)} samples, max deviation {clean.max_mm:.3f} mm",
+        f"check      with fault {', '.join(DEMO_FAULTS)}: {'PASS' if faulty.passed else 'FAIL'}, "
+        f"{len(faulty.failed_moves)} of {len(faulty.moves)} moves failed; never reached: "
+        f"{', '.join(p.name for p in faulty.points if not p.reached) or 'none'}",
+    ]
+    for move in faulty.failed_moves[:DEMO_FAILURES_SHOWN]:
+        lines.append(f"           move {move.index} ({move.start} -> {move.end}): "
+                     f"{move.problems(faulty.thresholds)[0]}")
+    if len(faulty.failed_moves) > DEMO_FAILURES_SHOWN:
+        lines.append(f"           ... and {len(faulty.failed_moves) - DEMO_FAILURES_SHOWN} more")
+    plan_file = run.out_dir / RESULT_NAME
+    fault_options = " ".join(f"--fault {text}" for text in DEMO_FAULTS)
+    lines.append(f"           try: robtest simulate {plan_file} -o log.csv {fault_options} && "
+                 f"robtest check {plan_file} log.csv --plot check.png")
+    return lines
+
+
 #: The demo, in order: (what it does, step).
 STEPS: list[tuple[str, Callable[[DemoRun], list[str]]]] = [
     ("load the bundled cell", load_example),
@@ -95,6 +130,7 @@ STEPS: list[tuple[str, Callable[[DemoRun], list[str]]]] = [
     ("build the reachability graph", build_reachability_graph),
     ("search the trajectory of maximum cost", search_trajectory),
     ("write programs, graph and picture", write_files),
+    ("simulate executions and check them", check_simulated_executions),
 ]
 
 

@@ -180,13 +180,11 @@ class MoveVerdict:
         return self.position_ok and all(p.passed for p in self.points)
 
     def problems(self, thresholds: Thresholds) -> list[str]:
-        """One sentence per failed check."""
-        out = []
+        """One sentence per failed check, its points' first (a skipped point explains the rest)."""
+        out = [problem for point in self.points for problem in point.problems(thresholds)]
         if not self.position_ok:
             out.append(f"deviation {self.max_mm:.3f} mm at {self.worst_s:.3f} s "
                        f"(max {thresholds.max_deviation_mm:g} mm)")
-        for point in self.points:
-            out.extend(point.problems(thresholds))
         return out
 
 

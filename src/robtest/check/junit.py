@@ -56,7 +56,7 @@ def junit_xml(report: CheckReport) -> str:
         if problems:
             failure = ET.SubElement(case, "failure", {
                 "message": problems[0],
-                "type": "deviation" if not move.position_ok else "point",
+                "type": "point" if not all(p.passed for p in move.points) else "deviation",
             })
             failure.text = "\n".join(problems)
     if report.warnings:
