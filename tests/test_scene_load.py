@@ -263,14 +263,8 @@ DIGITS = {
     "zones",
     [
         "[]",
-        pytest.param(
-            "[{name: blob, implicit: {inequalities: ['x^2 + y^2 + z^2 <= 10^2']}}]",
-            marks=pytest.mark.xfail(
-                strict=True,
-                reason="importing codac leaves the FPU rounding upward for the whole process; "
-                "geometry.expr/implicit must restore round-to-nearest",
-            ),
-        ),
+        # importing codac once left the rounding upward for the whole process
+        "[{name: blob, implicit: {inequalities: ['x^2 + y^2 + z^2 <= 10^2']}}]",
     ],
     ids=["closed-form zones", "implicit zone"],
 )
