@@ -420,3 +420,8 @@ def test_unreadable_scene_file(tmp_path):
         load_scene(tmp_path / "bin.yaml")
     with pytest.raises(SceneError, match=r"is a folder, not a scene file"):
         load_scene(tmp_path)
+
+
+def test_no_points_is_reported_alongside_other_problems(tmp_path):
+    problems = problems_of(edited(points=[], clearance=-1), tmp_path=tmp_path)
+    assert len(problems) == 2 and "points: no points" in problems[1], problems

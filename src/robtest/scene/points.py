@@ -3,8 +3,9 @@
 Contract: :func:`parse_points` reads ``points`` (a list of ``{name, at,
 orientation?}``, or a mapping with exactly one key of :data:`POINT_SOURCES`:
 ``{csv: FILE}``, ``{rapid: FILE.mod}``) into :class:`PointEntry` items, each
-able to report a problem at its own location (scene path, or file and line).
-Names are unique; orientations are unit quaternions ``(w, x, y, z)`` or None.
+able to report a problem at its own location (scene path, or file and line);
+:func:`unique_points` then reports repeated names. Orientations are unit
+quaternions ``(w, x, y, z)`` or None.
 """
 
 from __future__ import annotations
@@ -23,7 +24,14 @@ from .fields import Field, checked_quaternion, describe, unknown_key_message
 from .model import Point
 from .yamlsource import format_path
 
-__all__ = ["PointEntry", "POINT_SOURCES", "parse_points", "unique_points", "CSV_POSITION", "CSV_ORIENTATION"]
+__all__ = [
+    "PointEntry",
+    "POINT_SOURCES",
+    "parse_points",
+    "unique_points",
+    "CSV_POSITION",
+    "CSV_ORIENTATION",
+]
 
 #: Columns of a points CSV: required position, optional orientation (all four or none).
 CSV_POSITION = ("name", "x", "y", "z")
@@ -131,18 +139,12 @@ def points_from_rapid(f: Field, base_dir: Path | None) -> list[PointEntry] | Non
         return None
     problems = f.problems
     entries = []
-    for name, at, orientation, line in targets:
+    for name, at, orientation, line in targets:  # orientation: unit (w, x, y, z), checked there
         def report(message, line=line):
             problems.add_in_file(str(path), line, message)
 
-        q = None
-        if orientation is not None:
-            q = checked_quaternion(np.asarray(orientation, dtype=float), report)
-            if q is None:
-                continue
-        entries.append(
-            PointEntry(Point(name, np.asarray(at, dtype=float), q), f"{path}:{line}", report)
-        )
+        point = Point(name, np.asarray(at, dtype=float), tuple(float(v) for v in orientation))
+        entries.append(PointEntry(point, f"{path}:{line}", report))
     return entries
 
 
@@ -158,6 +160,7 @@ def parse_points(f: Field, base_dir: Path | None) -> list[PointEntry]:
     if f.missing:
         f.report("required, missing")
         return []
+    known = len(f.problems.items)
     if isinstance(f.value, list):
         entries = points_from_list(f)
     elif isinstance(f.value, dict):
@@ -176,7 +179,7 @@ def parse_points(f: Field, base_dir: Path | None) -> list[PointEntry]:
             f"got {describe(f.value)}"
         )
         return []
-    if not entries and not f.problems.items:
+    if not entries and len(f.problems.items) == known:  # not when every point was wrong
         f.report("no points: at least one is required")
     return entries
 
