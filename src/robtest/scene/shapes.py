@@ -113,9 +113,9 @@ def parse_capsule(f: Field) -> Capsule | None:
 def parse_implicit(f: Field):
     """``{inequalities, box?}``: see :mod:`robtest.scene.implicit`, imported on first use.
 
-    It needs codac, and importing codac leaves the FPU rounding upward for the
-    whole process (every later ``float("0.1")`` and numpy operation rounds up):
-    scenes without implicit zones must not pay for that.
+    It needs codac, a slow import that also changes the FPU rounding mode
+    (which :mod:`robtest.geometry.intervals` restores): scenes without
+    implicit zones never load it.
     """
     from .implicit import parse_implicit as parse
 
