@@ -425,3 +425,10 @@ def test_unreadable_scene_file(tmp_path):
 def test_no_points_is_reported_alongside_other_problems(tmp_path):
     problems = problems_of(edited(points=[], clearance=-1), tmp_path=tmp_path)
     assert len(problems) == 2 and "points: no points" in problems[1], problems
+
+
+@pytest.mark.parametrize("text", ["", "# only a comment\n"])
+def test_empty_scene_file(text, tmp_path):
+    problems = problems_of(text=text, tmp_path=tmp_path)
+    assert problems == [f"{tmp_path / 'scene.yaml'}: (scene): a scene must be a mapping "
+                        "(robtest: 1, workspace, points, ...), got nothing (an empty file?)"]

@@ -118,7 +118,8 @@ def scene_from_dict(data: dict, base_dir: str | Path | None = None, source: str 
 def _build(data, problems: Problems, base_dir: Path | None, source: str | None, default_name: str) -> Scene:
     root = Field(data, (), problems)
     if not isinstance(data, dict):
-        root.report(f"a scene must be a mapping (robtest: 1, workspace, points, ...), got {describe(data)}")
+        what = "nothing (an empty file?)" if data is None else describe(data)
+        root.report(f"a scene must be a mapping (robtest: 1, workspace, points, ...), got {what}")
         problems.raise_if_any()
     root.mapping(required=_REQUIRED, optional=_OPTIONAL)
     _check_version(root.at("robtest"))
