@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import json
 import re
+import subprocess
+import sys
 import textwrap
 
 import numpy as np
@@ -126,3 +129,55 @@ def test_point_outside_an_implicit_workspace_is_reported():
     points = [{"name": "p1", "at": [-500, 0, 400]}, {"name": "low", "at": [0, 0, -10]}]
     problems = problems_of(scene_data(workspace=workspace, points=points))
     assert problems == ["points[1]: point 'low' is outside the workspace"]
+
+
+CELL = """\
+robtest: 1
+name: tank-cell
+workspace:                      # a ball less a column round the robot's axis
+  implicit:
+    inequalities: ["x^2 + y^2 + z^2 <= 1000^2", "x^2 + y^2 >= 50^2"]
+zones:
+  - name: tank
+    implicit:
+      inequalities: ["(x/300)^2 + (y/200)^2 + ((z-400)/100)^2 <= 1"]
+      box: [[-300, 300], [-200, 200], [300, 500]]
+  - name: ring
+    implicit:
+      inequalities: ["(sqrt(x^2 + y^2) - 600)^2 + z^2 <= 90^2"]
+points:
+  - {name: p1, at: [-500, 100, 400]}
+  - {name: p2, at: [500, 100, 400]}
+  - {name: p3, at: [0, -800, 0]}
+  - {name: p4, at: [-100, 0, 0]}
+  - {name: p5, at: [100, 0, 0]}
+"""
+
+
+def run_cli(*args, cwd):
+    return subprocess.run(
+        [sys.executable, "-m", "robtest", *args], cwd=cwd, capture_output=True, text=True, timeout=120
+    )
+
+
+def test_robtest_graph_reports_interval_zone_stats(tmp_path):
+    (tmp_path / "cell.yaml").write_text(CELL)
+    done = run_cli("graph", "cell.yaml", "--json", "graph.json", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    graph = json.loads((tmp_path / "graph.json").read_text())
+    blocked = {(a, b): by for a, b, by in graph["blocked"]}
+    assert blocked[("p1", "p2")] == "tank"  # straight through the tank
+    assert blocked[("p3", "p4")] == "ring"  # across the torus' tube
+    assert blocked[("p4", "p5")] == "workspace"  # through the column
+    assert ("p1", "p4") not in blocked
+    for name in ("workspace", "tank", "ring"):
+        assert re.search(rf"^\s*{name}\s+\d+\s+\d+\s+0\s+.*interval", done.stdout, re.M), done.stdout
+
+
+def test_robtest_graph_bad_inequality_exits_2_without_output(tmp_path):
+    (tmp_path / "cell.yaml").write_text(CELL.replace("((z-400)/100)^2", "((z-400)/100^2"))
+    done = run_cli("graph", "cell.yaml", "--json", "graph.json", cwd=tmp_path)
+    assert done.returncode == 2
+    assert "cell.yaml:9: zones[0].implicit.inequalities[0]: col 40: expected ')', found '<='" in done.stderr
+    assert "Traceback" not in done.stderr
+    assert not (tmp_path / "graph.json").exists()
