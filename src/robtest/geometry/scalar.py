@@ -1,10 +1,11 @@
 """The same exact distances, one segment at a time in plain Python.
 
 Contract: ``scalar_sq_distance(shape, a, b)`` is the squared distance from one
-segment (``a``, ``b`` sequences of 3 floats, mm) to a closed zone, computed
-with the formulas of :mod:`.segments` in scalar code (``math``, no numpy, no
-cheap pre-tests). It is the baseline of ``robtest bench reach`` (what a
-per-pair loop costs) and a second implementation for the tests.
+segment (``a``, ``b`` tuples of 3 floats, mm) to a closed zone, computed with
+the formulas of :mod:`.segments` in scalar code (``math``, no numpy).
+:func:`scalar_test` gives the per-segment verdict with the one pre-test a
+plain loop would have (a bounding ball). It is the baseline of ``robtest bench
+reach`` (what a per-pair loop costs) and a second implementation for the tests.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import math
 from ..scene.model import Box, Capsule, Cylinder, Sphere
 from .tolerances import BISECTION_STEPS, PARALLEL_RELATIVE
 
-__all__ = ["scalar_sq_distance", "scalar_blocked", "SCALAR_SQ_DISTANCES"]
+__all__ = ["scalar_sq_distance", "scalar_test", "SCALAR_SQ_DISTANCES"]
 
 
 def _sub(u, v):
@@ -66,21 +67,38 @@ def _segment_segment_sq(a, b, p, q) -> float:
     return _dot(diff, diff)
 
 
-def _sphere(shape: Sphere, a, b) -> float:
-    gap = math.sqrt(_point_segment_sq(tuple(shape.center), a, b)) - shape.radius
-    return max(gap, 0.0) ** 2
+def _floats(v) -> tuple[float, ...]:
+    return tuple(float(x) for x in v)
 
 
-def _capsule(shape: Capsule, a, b) -> float:
-    axis = _segment_segment_sq(a, b, tuple(shape.start), tuple(shape.end))
-    return max(math.sqrt(axis) - shape.radius, 0.0) ** 2
+def _sphere(shape: Sphere):
+    center, radius = _floats(shape.center), float(shape.radius)
+
+    def sq(a, b) -> float:
+        return max(math.sqrt(_point_segment_sq(center, a, b)) - radius, 0.0) ** 2
+
+    return sq
 
 
-def _box(shape: Box, a, b) -> float:
+def _capsule(shape: Capsule):
+    start, end, radius = _floats(shape.start), _floats(shape.end), float(shape.radius)
+
+    def sq(a, b) -> float:
+        return max(math.sqrt(_segment_segment_sq(a, b, start, end)) - radius, 0.0) ** 2
+
+    return sq
+
+
+def _box(shape: Box):
     """Piecewise quadratic in t between face crossings, each piece minimised."""
-    axes = [tuple(shape.rotation[:, k]) for k in range(3)]
-    h = tuple(shape.half_size)
-    ra, rb = _sub(a, tuple(shape.center)), _sub(b, tuple(shape.center))
+    axes = [_floats(shape.rotation[:, k]) for k in range(3)]
+    h = _floats(shape.half_size)
+    center = _floats(shape.center)
+    return lambda a, b: _box_sq(axes, h, center, a, b)
+
+
+def _box_sq(axes, h, center, a, b) -> float:
+    ra, rb = _sub(a, center), _sub(b, center)
     pa = tuple(_dot(ra, ax) for ax in axes)
     d = tuple(_dot(rb, ax) - pa[k] for k, ax in enumerate(axes))
     knots = [0.0, 1.0]
@@ -107,17 +125,21 @@ def _box(shape: Box, a, b) -> float:
     return best
 
 
-def _cylinder(shape: Cylinder, a, b) -> float:
+def _cylinder(shape: Cylinder):
     """Closed form between the cap planes, bisection beyond them."""
-    axis = _sub(tuple(shape.end), tuple(shape.start))
+    start = _floats(shape.start)
+    axis = _sub(_floats(shape.end), start)
     length = math.sqrt(_dot(axis, axis))
     w = tuple(x / length for x in axis)
-    ra, rb = _sub(a, tuple(shape.start)), _sub(b, tuple(shape.start))
+    return lambda a, b: _cylinder_sq(start, w, length, float(shape.radius), a, b)
+
+
+def _cylinder_sq(start, w, length, r, a, b) -> float:
+    ra, rb = _sub(a, start), _sub(b, start)
     ua, ub = _dot(ra, w), _dot(rb, w)
     qa = _sub(ra, _along((0.0, 0.0, 0.0), ua, w))
     dq = _sub(_sub(rb, _along((0.0, 0.0, 0.0), ub, w)), qa)
     du = ub - ua
-    r = shape.radius
 
     def sq_at(t: float) -> float:
         q = _along(qa, t, dq)
@@ -150,7 +172,7 @@ def _cylinder(shape: Cylinder, a, b) -> float:
     return best
 
 
-#: Shape type -> ``fn(shape, a, b) -> float`` squared distance of one segment.
+#: Shape type -> ``prepare(shape)``, returning ``sq(a, b) -> float`` for one segment.
 SCALAR_SQ_DISTANCES = {Sphere: _sphere, Capsule: _capsule, Box: _box, Cylinder: _cylinder}
 
 
@@ -163,9 +185,38 @@ def scalar_sq_distance(shape, a, b) -> float:
     >>> scalar_sq_distance(Sphere(np.zeros(3), 100.0), (-200.0, 150.0, 0.0), (200.0, 150.0, 0.0))
     2500.0
     """
-    return SCALAR_SQ_DISTANCES[type(shape)](shape, a, b)
+    return SCALAR_SQ_DISTANCES[type(shape)](shape)(a, b)
 
 
-def scalar_blocked(shape, a, b, clearance: float) -> bool:
-    """True when the segment comes within ``clearance`` of ``shape`` (touching blocks)."""
-    return scalar_sq_distance(shape, a, b) <= clearance * clearance
+def _bounding_ball(shape) -> tuple[tuple[float, ...], float]:
+    if isinstance(shape, Box):
+        return _floats(shape.center), float(math.sqrt(sum(float(h) ** 2 for h in shape.half_size)))
+    if isinstance(shape, Sphere):
+        return _floats(shape.center), float(shape.radius)
+    mid = _floats((shape.start + shape.end) / 2)
+    half = math.sqrt(_dot(_sub(_floats(shape.end), mid), _sub(_floats(shape.end), mid)))
+    return mid, half + float(shape.radius)
+
+
+def scalar_test(shape, clearance: float):
+    """``blocked(a, b) -> bool`` for one segment at a time: within ``clearance`` (touching blocks).
+
+    Segments that miss the zone's bounding ball grown by ``clearance`` are
+    free without computing the distance.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> blocked = scalar_test(Sphere(np.zeros(3), 100.0), 20.0)
+    >>> blocked((-200.0, 120.0, 0.0), (200.0, 120.0, 0.0)), blocked((-200.0, 121.0, 0.0), (200.0, 121.0, 0.0))
+    (True, False)
+    """
+    sq = SCALAR_SQ_DISTANCES[type(shape)](shape)
+    center, radius = _bounding_ball(shape)
+    reach2 = (radius + clearance) ** 2
+    limit = clearance * clearance
+
+    def blocked(a, b) -> bool:
+        return _point_segment_sq(center, a, b) <= reach2 and sq(a, b) <= limit
+
+    return blocked

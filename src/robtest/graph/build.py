@@ -14,10 +14,12 @@ grows with n^2 (the result) but not with n^2 x zones.
 from __future__ import annotations
 
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
 
 import numpy as np
 
+from ..geometry.bounds import zone_bounds
 from ..geometry.status import FREE, get_workspace_test, get_zone_test, test_method
 from ..scene.model import Scene
 from .model import Graph, ZoneStats
@@ -27,6 +29,7 @@ __all__ = ["build_graph", "pair_blocks", "DEFAULT_BLOCK_PAIRS"]
 #: Segments per block: large enough for numpy to run at full speed, small
 #: enough that a block's temporaries stay within some tens of MB.
 DEFAULT_BLOCK_PAIRS = 200_000
+
 
 
 def pair_blocks(n: int, block_pairs: int = DEFAULT_BLOCK_PAIRS) -> Iterator[tuple[np.ndarray, np.ndarray]]:
@@ -69,9 +72,11 @@ class _Tally:
         self.counts = np.zeros(3, dtype=np.int64)
         self.time_s = 0.0
 
-    def add(self, codes: np.ndarray, seconds: float) -> None:
+    def add(self, codes: np.ndarray, culled: int, seconds: float) -> None:
+        """Status ``codes`` of the segments tested, plus ``culled`` ones freed by bounds."""
         # Counts indexed by status code: FREE, BLOCKED, UNDECIDED.
         self.counts += np.bincount(codes, minlength=3)[:3]
+        self.counts[0] += culled
         self.time_s += seconds
 
     def stats(self) -> ZoneStats:
@@ -90,18 +95,26 @@ def build_graph(
     ----------
     scene : Scene
     block_pairs : int
-        Segments tested per block (memory bound, not a result).
+        Segments per block (a memory bound; the result does not depend on it).
     skip_blocked : bool
-        Test a segment against a zone only while no earlier blocker has
-        ruled it out (the default, faster); with False every segment is
-        tested against every zone (the zone statistics then count all).
+        Test a segment against a zone only while no earlier blocker has ruled
+        it out (the default). With False every segment meets every zone's
+        test, which ``robtest bench reach`` uses to measure what skipping saves;
+        the graph is the same.
 
     Returns
     -------
     Graph
         ``zone_stats`` has the workspace then each zone: free, blocked and
-        undecided counts of the unordered segments it was tested on, and the
-        time spent in its test.
+        undecided counts of the unordered segments it was asked about (with
+        ``skip_blocked``, those still free), and the time spent on them.
+
+    Notes
+    -----
+    Before a zone's own test, segments whose bounding box misses the zone's
+    (:func:`~robtest.geometry.bounds.zone_bounds`) grown by the clearance are
+    counted free: they cannot come that close. In a cell of small zones this
+    settles most segments at the cost of six comparisons.
 
     Examples
     --------
@@ -120,33 +133,19 @@ def build_graph(
     positions = scene.positions.astype(float)
     blockers = ("workspace",) + tuple(z.name for z in scene.zones) + ("cost",)
     cost_code = len(blockers) - 1
-    tests = [(get_workspace_test(scene.workspace), scene.workspace, None)]
-    tests += [(get_zone_test(z.shape), z.shape, scene.clearance) for z in scene.zones]
+    tests = [_Test(get_workspace_test(scene.workspace), scene.workspace, None, None)]
+    for z in scene.zones:
+        bounds = zone_bounds(z.shape)
+        grown = None if bounds is None else (bounds[0] - scene.clearance, bounds[1] + scene.clearance)
+        tests.append(_Test(get_zone_test(z.shape), z.shape, scene.clearance, grown))
     tallies = [_Tally("workspace", test_method(scene.workspace))]
     tallies += [_Tally(z.name, test_method(z.shape)) for z in scene.zones]
 
     blocked_by = np.full((n, n), -1, dtype=np.int32)
     for i, j in pair_blocks(n, block_pairs):
-        a = positions[i]
-        b = positions[j]
-        first = np.full(len(i), -1, dtype=np.int32)
-        alive = np.arange(len(i))
-        for code, ((fn, shape, clearance), tally) in enumerate(zip(tests, tallies)):
-            rows = alive if skip_blocked else slice(None)
-            t0 = time.perf_counter()
-            status = fn(shape, a[rows], b[rows]) if clearance is None else fn(shape, a[rows], b[rows], clearance)
-            tally.add(status, time.perf_counter() - t0)
-            hit = np.flatnonzero(status != FREE)
-            if skip_blocked:
-                first[alive[hit]] = code
-                alive = alive[status == FREE]
-                if alive.size == 0:
-                    break
-            else:
-                newly = hit[first[hit] < 0]
-                first[newly] = code
-        blocked_by[i, j] = first
-        blocked_by[j, i] = first
+        blocked_by[i, j] = blocked_by[j, i] = _first_blockers(
+            positions[i], positions[j], tests, tallies, skip_blocked
+        )
 
     cost = np.asarray(scene.cost, dtype=float)
     no_cost = (blocked_by < 0) & np.isnan(cost)
@@ -162,3 +161,48 @@ def build_graph(
         zone_stats=tuple(t.stats() for t in tallies),
     )
 
+
+@dataclass(frozen=True)
+class _Test:
+    """One blocker: its test, shape, clearance (None: the workspace) and grown bounds."""
+
+    fn: Callable
+    shape: object
+    clearance: float | None
+    bounds: tuple[np.ndarray, np.ndarray] | None
+
+    def run(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        if self.clearance is None:
+            return self.fn(self.shape, a, b)
+        return self.fn(self.shape, a, b, self.clearance)
+
+
+def _first_blockers(a, b, tests, tallies, skip_blocked: bool) -> np.ndarray:
+    """Index of the first test that blocks each segment ``a -> b``, -1 if none."""
+    first = np.full(len(a), -1, dtype=np.int32)
+    free = np.ones(len(a), dtype=bool)
+    # Per-coordinate rows of the segments' bounding boxes, contiguous for speed.
+    low = np.minimum(a, b).T.copy()
+    high = np.maximum(a, b).T.copy()
+    for code, (test, tally) in enumerate(zip(tests, tallies)):
+        asked = free if skip_blocked else np.ones(len(a), dtype=bool)
+        n_asked = int(np.count_nonzero(asked))
+        if n_asked == 0:
+            break
+        t0 = time.perf_counter()
+        mask = asked
+        if test.bounds is not None:
+            z_low, z_high = test.bounds
+            mask = asked.copy()
+            for k in range(3):
+                mask &= low[k] <= z_high[k]
+                mask &= high[k] >= z_low[k]
+        rows = np.flatnonzero(mask)
+        # Copy only a subset: the first test usually gets every segment.
+        status = test.run(a, b) if len(rows) == len(a) else test.run(a[rows], b[rows])
+        tally.add(status, n_asked - len(rows), time.perf_counter() - t0)
+        hit = rows[status != FREE]
+        hit = hit[first[hit] < 0]
+        first[hit] = code
+        free[hit] = False
+    return first

@@ -1,0 +1,52 @@
+"""``robtest random``: write a random scene (same seed, same file)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ..bench.instances import random_scene, scene_yaml
+from ..errors import OutputError
+from ..io import write_outputs
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "random",
+        help="write a random scene",
+        description=(
+            "Write a random work cell as a scene file: the robot's own body as a central "
+            "cylinder, zones of every kind, points uniform in the workspace outside every zone."
+        ),
+    )
+    p.add_argument("--points", type=_count(1), default=20, metavar="N", help="points (default 20)")
+    p.add_argument("--zones", type=_count(0), default=6, metavar="K",
+                   help="zones, the robot's body included (default 6)")
+    p.add_argument("--seed", type=int, default=0, metavar="S", help="random seed (default 0)")
+    p.add_argument("-o", "--output", required=True, metavar="FILE", help="scene file to write (YAML)")
+    p.add_argument("--force", action="store_true", help="replace FILE if it exists")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    path = Path(args.output)
+    if path.exists() and not args.force:
+        raise OutputError(f"{path}: exists; use --force to replace it")
+    data = random_scene(args.points, args.zones, args.seed)
+    command = f"robtest random --points {args.points} --zones {args.zones} --seed {args.seed}"
+    write_outputs({path: scene_yaml(data, comment=f"written by: {command}")})
+    print(f"wrote {path} ({args.points} points, {args.zones} zones)")
+    return 0
+
+
+def _count(least: int):
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+        if value < least:
+            raise argparse.ArgumentTypeError(f"must be >= {least}, got {value}")
+        return value
+
+    return parse
