@@ -115,3 +115,11 @@ def test_passing_table_says_so(plan):
     table = verdict_table(check_execution(plan, simulate(plan)))
     assert table.rstrip().endswith("PASS: all 4 moves within the thresholds")
     assert "FAIL" not in table
+
+
+def test_a_zero_threshold_still_finds_the_points(plan):
+    thresholds = thresholds_for(CheckSpec(max_deviation_mm=0.0, max_delay_s=0.0))
+    assert thresholds.reach_radius_mm == pytest.approx(1.0)
+    report = check_execution(plan, simulate(plan, [parse_fault("noise:0.01")]), thresholds)
+    assert all(p.reached for p in report.points)
+    assert not report.passed and all(not m.position_ok for m in report.moves)

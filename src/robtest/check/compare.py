@@ -53,6 +53,7 @@ __all__ = [
     "DEFAULT_MAX_DELAY_S",
     "REACH_RADIUS_FACTOR",
     "ARRIVAL_MARGIN",
+    "SMALLEST_SCALE_MM",
     "ALIGNMENTS",
     "Thresholds",
     "thresholds_for",
@@ -74,6 +75,9 @@ REACH_RADIUS_FACTOR = 10.0
 #: closest approach. Far enough out for noise, near enough to the stop that
 #: the approach is still on the same straight line.
 ARRIVAL_MARGIN = 0.5
+#: Below this position threshold (mm) the reach radius and the arrival margin
+#: stop shrinking with it: a 0 mm threshold still finds the points.
+SMALLEST_SCALE_MM = 0.1
 ALIGNMENTS = ("start", "departure")
 
 
@@ -92,7 +96,7 @@ def thresholds_for(check: CheckSpec | None = None, max_deviation_mm: float | Non
     """Thresholds from the command line, else the scene's ``check``, else the defaults.
 
     The reach radius defaults to :data:`REACH_RADIUS_FACTOR` times the
-    position threshold.
+    position threshold (at least :data:`SMALLEST_SCALE_MM`).
 
     Examples
     --------
@@ -107,7 +111,7 @@ def thresholds_for(check: CheckSpec | None = None, max_deviation_mm: float | Non
 
     deviation = pick(max_deviation_mm, check.max_deviation_mm, DEFAULT_MAX_DEVIATION_MM)
     delay = pick(max_delay_s, check.max_delay_s, DEFAULT_MAX_DELAY_S)
-    reach = pick(reach_radius_mm, None, REACH_RADIUS_FACTOR * deviation)
+    reach = pick(reach_radius_mm, None, REACH_RADIUS_FACTOR * max(deviation, SMALLEST_SCALE_MM))
     return Thresholds(deviation, delay, reach)
 
 
@@ -346,14 +350,15 @@ def _deviation_by_move(ideal: IdealTrajectory, times: np.ndarray, positions: np.
         edges.append((before.closest_s, first, max(first, final)))
     deviation = np.empty(len(times))
     move = np.empty(len(times), dtype=int)
-    opens = np.array([e[0] for e in edges])
-    window = np.searchsorted(opens, times, side="left") - 1
-    for w, (_, first, final) in enumerate(edges):
-        mine = window == w
-        if mine.any():
-            d, segment = polyline_distance(positions[mine], ideal.points[first - 1:final + 1])
-            deviation[mine] = d
-            move[mine] = first + segment
+    # Window w holds the samples after its opening time, up to and including
+    # the next one's (the closest sample stays with the move that arrives).
+    opens = np.array([e[0] for e in edges] + [math.inf])
+    bounds = np.searchsorted(times, opens, side="right")
+    for (_, first, final), lo, hi in zip(edges, bounds[:-1], bounds[1:]):
+        if hi > lo:
+            d, segment = polyline_distance(positions[lo:hi], ideal.points[first - 1:final + 1])
+            deviation[lo:hi] = d
+            move[lo:hi] = first + segment
     # The closest sample to a stop may be just before or just after it: it
     # belongs to whichever of the arriving and the leaving move it is nearer.
     for point in reached:
@@ -375,27 +380,55 @@ def _departure_shift(ideal: IdealTrajectory, trace: Trace, radius_mm: float) -> 
     return float(trace.times_s[away[0]] - ideal_s)
 
 
+def _first_approach(positions: np.ndarray, point: np.ndarray, start: int,
+                    radius: float) -> tuple[np.ndarray, int | None, int]:
+    """Distances to ``point`` from sample ``start`` on, and where its first approach lies.
+
+    Returns ``(distance, first, end)``: ``distance[first:end]`` (offsets from
+    ``start``) is the first stretch that comes within ``radius`` and ends
+    where the trace is more than twice that away (noise may flicker across
+    the radius itself). ``first`` is None when no sample comes that close;
+    ``distance`` then covers the rest of the log. Distances are computed in
+    growing blocks only as far as needed: a long log is not scanned once per
+    point.
+    """
+    parts: list[np.ndarray] = []
+    first = None
+    offset, size = 0, 1024
+    while start + offset < len(positions):
+        block = np.linalg.norm(positions[start + offset:start + offset + size] - point, axis=1)
+        parts.append(block)
+        if first is None:
+            inside = np.flatnonzero(block <= radius)
+            if inside.size:
+                first = offset + int(inside[0])
+        if first is not None:
+            local = max(first - offset, 0)
+            leaving = np.flatnonzero(block[local:] > 2.0 * radius)
+            if leaving.size:
+                return np.concatenate(parts), first, offset + local + int(leaving[0])
+        offset += block.size
+        size *= 2
+    distance = np.concatenate(parts) if parts else np.empty(0)
+    return distance, first, distance.size
+
+
 def _reach_points(ideal: IdealTrajectory, times: np.ndarray, positions: np.ndarray,
                   thresholds: Thresholds) -> list[PointVerdict]:
     radius = thresholds.reach_radius_mm
     cursor = 0
     verdicts = []
     for k, (name, point) in enumerate(zip(ideal.names, ideal.points)):
-        distance = np.linalg.norm(positions[cursor:] - point, axis=1)
-        inside = np.flatnonzero(distance <= radius)
+        distance, first, end = _first_approach(positions, point, cursor, radius)
         ideal_s = float(ideal.arrival_s[k])
-        if inside.size == 0:
+        if first is None:
             closest = float(distance.min()) if distance.size else math.inf
             verdicts.append(PointVerdict(k, name, ideal_s, None, None, closest,
                                          reached=False, position_ok=False, time_ok=False))
             continue
-        first = int(inside[0])
-        # Noise can flicker across the radius; the approach ends only well outside it.
-        leaving = np.flatnonzero(distance[first:] > 2.0 * radius)
-        end = first + int(leaving[0]) if leaving.size else distance.size
         approach = distance[first:end]
         closest = float(approach.min())
-        level = closest + ARRIVAL_MARGIN * thresholds.max_deviation_mm
+        level = closest + ARRIVAL_MARGIN * max(thresholds.max_deviation_mm, SMALLEST_SCALE_MM)
         i = first + int(np.flatnonzero(approach <= level)[0])
         crossed_s = float(times[cursor + i])
         if i > 0 and distance[i - 1] > level:

@@ -42,9 +42,9 @@ def register(sub) -> None:
     p.add_argument("plan", metavar="PLAN", help="result file of `robtest plan --json`")
     p.add_argument("log", metavar="LOG", help="execution log (robtest simulate CSV, any CSV, "
                    "UR RTDE recording)")
-    p.add_argument("--max-deviation", type=_positive_float, metavar="MM",
+    p.add_argument("--max-deviation", type=_non_negative_float, metavar="MM",
                    help="largest distance allowed from the ideal path, mm")
-    p.add_argument("--max-delay", type=_positive_float, metavar="S",
+    p.add_argument("--max-delay", type=_non_negative_float, metavar="S",
                    help="largest |observed - ideal| time allowed at each point, s")
     p.add_argument("--reach-radius", type=_positive_float, metavar="MM",
                    help="a point the log never comes this close to was not reached "
@@ -118,6 +118,16 @@ def _plot_format(path: str) -> str:
         raise OutputError(f"--plot {path}: unknown picture type {suffix!r} "
                           f"(one of {', '.join(PLOT_FORMATS)})")
     return suffix
+
+
+def _non_negative_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not 0 <= value < float("inf"):
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {text}")
+    return value
 
 
 def _three_names(text: str) -> tuple[str, str, str]:
