@@ -204,8 +204,21 @@ def test_every_problem_is_reported_at_once(tmp_path):
     )
     problems = problems_of(data, tmp_path=tmp_path)
     assert len(problems) == 5, problems
-    with pytest.raises(SceneError, match=r"5 problems\n  .*clearence"):
+    lines = [int(re.match(r".*scene\.yaml:(\d+): ", p)[1]) for p in problems]
+    assert lines == sorted(lines), problems  # in reading order
+    with pytest.raises(SceneError, match=r"5 problems\n  .*zones\[2\]\.sphere\.radius.*\n(.*\n){3}.*clearence"):
         load_scene(tmp_path / "scene.yaml")
+
+
+def test_problems_in_other_files_come_after_the_scene_in_line_order(tmp_path):
+    (tmp_path / "costs.csv").write_text("from,to,cost\np1,p9,1\np1,p2,-1\n")
+    data = edited(cost={"table": "costs.csv"}, search__max_visits=0)
+    problems = problems_of(data, tmp_path=tmp_path)
+    places = [re.sub(r"^.*/", "", p).split(": ")[:2] for p in problems]
+    assert [(place[0].split(":")[0], place[1]) for place in places] == [
+        ("scene.yaml", "search.max_visits"), ("costs.csv", "to"), ("costs.csv", "cost"),
+    ], problems
+    assert [place[0] for place in places[1:]] == ["costs.csv:2", "costs.csv:3"]
 
 
 LINES = """\

@@ -65,36 +65,48 @@ class Problems:
 
     ``file`` names the scene in messages (None for data not read from a
     file); ``lines`` maps paths to 1-based lines (empty without a file).
+    They are raised in reading order: the scene file first, then each other
+    file in the order it was first named, by line (ties keep the order found).
     """
 
     file: str | None = None
     lines: dict[tuple, int] = field(default_factory=dict)
     items: list[str] = field(default_factory=list)
+    _places: list[tuple[str | None, int]] = field(default_factory=list, repr=False)
 
     def add(self, path: tuple, message: str) -> None:
         """Add ``message`` about the value at ``path`` (the nearest known line is used)."""
-        where = self._where(path)
-        self.items.append(f"{where}{format_path(path)}: {message}")
+        line = self._line(path)
+        where = "" if self.file is None else f"{self.file}:{line}: " if line else f"{self.file}: "
+        self._append(self.file, line, f"{where}{format_path(path)}: {message}")
 
     def add_in_file(self, file: str, line: int | None, message: str) -> None:
-        """Add a problem located in another file (a CSV table, a RAPID module)."""
+        """Add a problem located in another file (a CSV table, a RAPID module), or in the scene's."""
         where = f"{file}:{line}" if line is not None else file
-        self.items.append(f"{where}: {message}")
+        self._append(file, line, f"{where}: {message}")
 
-    def _where(self, path: tuple) -> str:
-        line = None
+    def _append(self, file: str | None, line: int | None, text: str) -> None:
+        self.items.append(text)
+        self._places.append((file, line or 0))
+
+    def _line(self, path: tuple) -> int | None:
         for end in range(len(path), -1, -1):
             line = self.lines.get(path[:end])
             if line is not None:
-                break
-        if self.file is None:
-            return ""
-        return f"{self.file}:{line}: " if line is not None else f"{self.file}: "
+                return line
+        return None
 
     def raise_if_any(self) -> None:
         """Raise one :class:`SceneError` holding every problem, if there are any."""
-        if self.items:
+        if not self.items:
+            return
+        if len(self._places) != len(self.items):  # appended to by hand: keep that order
             raise SceneError(self.items)
+        rank = {self.file: 0}
+        for file, _ in self._places:
+            rank.setdefault(file, len(rank))
+        order = sorted(range(len(self.items)), key=lambda i: (rank[self._places[i][0]], self._places[i][1]))
+        raise SceneError([self.items[i] for i in order])
 
 
 @dataclass

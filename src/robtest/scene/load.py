@@ -74,7 +74,9 @@ def load_scene(path: str | Path) -> Scene:
     except OSError as exc:
         raise SceneError([f"{name}: cannot read ({exc.strerror})"]) from None
     doc = parse_document(text, name, json_text=path.suffix.lower() == ".json")
-    problems = Problems(file=name, lines=doc.lines, items=list(doc.problems))
+    problems = Problems(file=name, lines=doc.lines)
+    for line, message in doc.problems:
+        problems.add_in_file(name, line, message)
     return _build(doc.data, problems, path.parent, name, path.stem)
 
 

@@ -50,13 +50,14 @@ class Document:
         The plain data (``dict``, ``list``, ``str``, ``int``, ``float``, ``bool``, None).
     lines : dict of tuple to int
         1-based line of the value at each path (keys and indices from the root).
-    problems : list of str
-        Problems found while reading (duplicate keys), already located.
+    problems : list of (int, str)
+        Problems found while reading (duplicate keys, bad merges): the line and
+        the message, which starts with the value's path.
     """
 
     data: object
     lines: dict[tuple, int] = field(default_factory=dict)
-    problems: list[str] = field(default_factory=list)
+    problems: list[tuple[int, str]] = field(default_factory=list)
 
 
 def format_path(path: tuple) -> str:
@@ -116,11 +117,11 @@ def parse_document(text: str, name: str, *, json_text: bool = False) -> Document
         loader.dispose()
     doc = Document(data=None)
     if root is not None:
-        doc.data = _plain(root, (), doc, name, _SceneLoader(""))
+        doc.data = _plain(root, (), doc, _SceneLoader(""))
     return doc
 
 
-def _plain(node: yaml.Node, path: tuple, doc: Document, name: str, loader: yaml.SafeLoader):
+def _plain(node: yaml.Node, path: tuple, doc: Document, loader: yaml.SafeLoader):
     """The plain value of ``node``, recording lines and duplicate keys in ``doc``."""
     doc.lines[path] = node.start_mark.line + 1
     if isinstance(node, yaml.MappingNode):
@@ -129,10 +130,10 @@ def _plain(node: yaml.Node, path: tuple, doc: Document, name: str, loader: yaml.
         if len(own) != len(node.value):
             merged = _merged_pairs(node, loader, own)
             if merged is None:
-                doc.problems.append(
-                    f"{name}:{node.start_mark.line + 1}: {format_path(path)}: "
-                    "a merge key '<<' must name a mapping or a list of mappings"
-                )
+                doc.problems.append((
+                    node.start_mark.line + 1,
+                    f"{format_path(path)}: a merge key '<<' must name a mapping or a list of mappings",
+                ))
             else:
                 own = [pair for pair in merged if _scalar(pair[0], loader) not in
                        {_scalar(k, loader) for k, _ in own}] + own
@@ -141,18 +142,18 @@ def _plain(node: yaml.Node, path: tuple, doc: Document, name: str, loader: yaml.
             if not isinstance(key, (str, int, float, bool)) and key is not None:
                 key = str(key)
             if key in result:
-                where = f"{name}:{key_node.start_mark.line + 1}"
                 first = doc.lines[path + (key,)]
-                doc.problems.append(
-                    f"{where}: {_join(path, key)}: duplicate key (first on line {first})"
-                )
+                doc.problems.append((
+                    key_node.start_mark.line + 1,
+                    f"{_join(path, key)}: duplicate key (first on line {first})",
+                ))
                 continue
-            result[key] = _plain(value_node, path + (key,), doc, name, loader)
+            result[key] = _plain(value_node, path + (key,), doc, loader)
             # the key's own line is where the user looks for a scalar value
             doc.lines[path + (key,)] = key_node.start_mark.line + 1
         return result
     if isinstance(node, yaml.SequenceNode):
-        return [_plain(item, path + (i,), doc, name, loader) for i, item in enumerate(node.value)]
+        return [_plain(item, path + (i,), doc, loader) for i, item in enumerate(node.value)]
     return _scalar(node, loader)
 
 
