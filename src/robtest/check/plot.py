@@ -52,7 +52,7 @@ def check_plot(report: CheckReport, points_mm: np.ndarray, fmt: str = "png") -> 
     FigureCanvasAgg(fig)
     path_ax = fig.add_subplot(1, 2, 1, projection="3d")
     observed = report.positions_mm
-    path_ax.plot(*points_mm.T, color=IDEAL, linewidth=2.0, label="ideal (plan)")
+    path_ax.plot(*points_mm.T, color=IDEAL, linewidth=3.5, label="ideal (plan)")  # shows around the observed
     path_ax.plot(*observed.T, color=OBSERVED, linewidth=1.0, label="observed (log)")
     path_ax.scatter(*points_mm.T, color=IDEAL, s=18, depthshade=False)
     for point in report.points:
@@ -83,7 +83,7 @@ def check_plot(report: CheckReport, points_mm: np.ndarray, fmt: str = "png") -> 
     verdict = "PASS" if report.passed else f"FAIL ({len(report.failed_moves)} moves)"
     dev_ax.set_title(f"deviation over time: {verdict}")
     dev_ax.set_ylim(bottom=0.0)
-    dev_ax.legend(loc="upper right", fontsize=8)
+    dev_ax.legend(loc="upper left", fontsize=8)
     fig.suptitle(f"robtest check: {report.scene or 'plan'}")
     fig.tight_layout()
 
