@@ -95,8 +95,8 @@ def test_rtde_missing_pose_column():
 
 
 def test_unknown_format_and_units():
-    with pytest.raises(LogFormatError, match="unknown log format 'abb'"):
-        read_log_text(header_rows(*GOOD), fmt="abb")
+    with pytest.raises(LogFormatError, match="unknown log format 'kuka'"):
+        read_log_text(header_rows(*GOOD), fmt="kuka")
     with pytest.raises(LogFormatError, match="unknown length unit 'cm'"):
         read_log_text(header_rows(*GOOD), layout=CsvLayout(length_unit="cm"))
     with pytest.raises(LogFormatError, match="unknown time unit 'min'"):
@@ -122,3 +122,30 @@ def test_many_gaps_are_summarised():
     text = header_rows(*[f"{t:.3f},0,0,0" for t in times])
     warnings = read_log_text(text, "log").warnings
     assert len(warnings) == 6 and warnings[-1] == "log: 3 more gap(s)"
+
+
+def test_abb_rapid_logger_is_detected():
+    trace = read_log(LOGS / "abb-rapid-logger.txt")
+    assert len(trace) == 8
+    np.testing.assert_allclose(trace.times_s, np.arange(8) * 0.13, atol=1e-9)
+    np.testing.assert_allclose(trace.positions_mm[1], [16.9, 0.0, 300.0])
+
+
+def test_abb_records_on_separate_lines():
+    text = ("# 0 2019-03-05 10:11:12 0.00 1.0 2.0 3.0 0 1 0 0\n# 1 0.00 0 0 0 0 90 0\n"
+            "# 0 2019-03-05 10:11:12 0.01 1.5 2.0 3.0 0 1 0 0\n# 1 0.01 0 0 0 0 90 0\n")
+    trace = read_log_text(text, "abb.txt")
+    np.testing.assert_allclose(trace.positions_mm, [[1, 2, 3], [1.5, 2, 3]])
+
+
+@pytest.mark.parametrize("bad_line, message", [
+    ("# 0 2019-03-05 10:11:13 0.01 1.0 2.0", r"abb.txt:2: expected '# 0 <date>"),
+    ("# 0 2019-03-05 10:11:13 0.01 1.0 two 3.0 0 1 0 0", "abb.txt:2: y: not a number: 'two'"),
+    ("# 0 2019-03-05 10:11:13 0.01 1.0 nan 3.0 0 1 0 0", "abb.txt:2: y: not a finite number"),
+    ("0.01 1.0 2.0 3.0", r"abb.txt:2: expected '# 0"),
+    ("# 0 2019-03-05 10:11:13 0.00 1.0 2.0 3.0 0 1 0 0", "abb.txt:2: time 0 is not after 0"),
+])
+def test_malformed_abb_logs_name_the_line(bad_line, message):
+    text = "# 0 2019-03-05 10:11:12 0.00 1.0 2.0 3.0 0 1 0 0\n" + bad_line + "\n"
+    with pytest.raises(LogFormatError, match=message):
+        read_log_text(text, "abb.txt")

@@ -20,8 +20,15 @@ Formats (:data:`LOG_FORMATS`):
   ``timestamp`` column (s) and ``actual_TCP_pose_0`` .. ``_2`` (m); other
   columns are ignored.
 
-``auto`` picks ``rtde`` when the header has ``timestamp`` and an
-``actual_TCP_pose_`` column, else ``csv``.
+- ``abb``: the text a common RAPID logger writes on the controller, one
+  sample a line: ``# 0 <date> <time> <t> x y z q1 q2 q3 q4`` (``t`` s from
+  its clock, position mm from ``CRobT``), optionally followed on the same
+  line or the next by ``# 1 <t> j1 ... j6`` (joints, ignored). Fields may be
+  separated by spaces or commas.
+
+``auto`` picks ``abb`` when the first non-blank line starts with ``# 0``,
+``rtde`` when the header has ``timestamp`` and an ``actual_TCP_pose_``
+column, else ``csv``.
 """
 
 from __future__ import annotations
@@ -99,13 +106,24 @@ def read_log_text(text: str, source: str = "log", fmt: str = "auto",
                   layout: CsvLayout | None = None) -> Trace:
     """:func:`read_log` from the log's text; ``source`` names it in messages."""
     lines = text.splitlines()
-    header_no = _header_line(lines, source)
+    if fmt == "auto" and layout is None and _is_abb_record(_first_text(lines)):
+        fmt = "abb"
+    header_no = 0 if fmt == "abb" else _header_line(lines, source)
     if fmt == "auto":
         fmt = "csv" if layout is not None else _detect(lines[header_no - 1])
     if fmt not in LOG_FORMATS:
         raise LogFormatError(f"{source}: unknown log format {fmt!r} "
                              f"(one of auto, {', '.join(LOG_FORMATS)})")
     return LOG_FORMATS[fmt](lines, header_no, source, layout)
+
+
+def _first_text(lines: list[str]) -> str:
+    return next((line for line in lines if line.strip()), "")
+
+
+def _is_abb_record(line: str) -> bool:
+    fields = line.replace("#", " # ").split()
+    return fields[:2] == ["#", "0"]
 
 
 def _header_line(lines: list[str], source: str) -> int:
@@ -238,5 +256,40 @@ def read_rtde_lines(lines, header_no, source, layout: CsvLayout | None = None) -
     return _trace(data, numbers, source, 1.0, 1000.0)
 
 
+def read_abb_lines(lines, header_no, source, layout: CsvLayout | None = None) -> Trace:
+    """The ``abb`` format (see the module docstring); ``layout`` is ignored."""
+    rows: list[list[float]] = []
+    numbers: list[int] = []
+    for number, line in enumerate(lines, start=1):
+        if not line.strip():
+            continue
+        records = [r.replace(",", " ").split() for r in line.split("#")[1:]]
+        if line.split("#")[0].strip() or not records:
+            raise LogFormatError(f"{source}:{number}: expected '# 0 <date> <time> <t> x y z "
+                                 f"q1 q2 q3 q4' or '# 1 <t> j1 ... j6'")
+        for record in records:
+            if record[:1] == ["1"]:
+                continue
+            if record[:1] != ["0"] or len(record) < 7:
+                raise LogFormatError(f"{source}:{number}: expected '# 0 <date> <time> <t> x y z "
+                                     f"q1 q2 q3 q4', got '#{' '.join(record)}'")
+            row = []
+            for column, text in zip(("t", "x", "y", "z"), record[3:7]):
+                try:
+                    value = float(text)
+                except ValueError:
+                    raise LogFormatError(f"{source}:{number}: {column}: not a number: "
+                                         f"{text!r}") from None
+                if not math.isfinite(value):
+                    raise LogFormatError(f"{source}:{number}: {column}: not a finite number: "
+                                         f"{text!r}")
+                row.append(value)
+            rows.append(row)
+            numbers.append(number)
+    if len(rows) < 2:
+        raise LogFormatError(f"{source}: {len(rows)} sample(s); a log needs at least 2")
+    return _trace(np.array(rows, dtype=float), numbers, source, 1.0, 1.0)
+
+
 #: Log format name -> reader of (lines, header line number, source, layout).
-LOG_FORMATS = {"csv": read_csv_lines, "rtde": read_rtde_lines}
+LOG_FORMATS = {"csv": read_csv_lines, "rtde": read_rtde_lines, "abb": read_abb_lines}

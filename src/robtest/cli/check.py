@@ -24,7 +24,6 @@ from ..check.report import verdict_table
 from ..errors import OutputError, PlanFileError
 from ..io import json_text, read_json, write_outputs
 from ..plan import plan_from_dict
-from .simulate import _positive_float
 
 
 def register(sub) -> None:
@@ -41,7 +40,7 @@ def register(sub) -> None:
     )
     p.add_argument("plan", metavar="PLAN", help="result file of `robtest plan --json`")
     p.add_argument("log", metavar="LOG", help="execution log (robtest simulate CSV, any CSV, "
-                   "UR RTDE recording)")
+                   "UR RTDE recording, ABB RAPID logger text)")
     p.add_argument("--max-deviation", type=_non_negative_float, metavar="MM",
                    help="largest distance allowed from the ideal path, mm")
     p.add_argument("--max-delay", type=_non_negative_float, metavar="S",
@@ -58,7 +57,8 @@ def register(sub) -> None:
     p.add_argument("--json", metavar="FILE", help="write the full report as JSON here")
     log = p.add_argument_group("log format")
     log.add_argument("--format", choices=("auto", *LOG_FORMATS), default="auto",
-                     help="log format (default auto: rtde if its columns are there, else csv)")
+                     help="log format (default auto: abb for '# 0 ...' records, rtde if its "
+                          "columns are there, else csv)")
     log.add_argument("--time-column", metavar="NAME", help="csv: time column (default t)")
     log.add_argument("--columns", metavar="X,Y,Z", type=_three_names,
                      help="csv: the position columns (default x,y,z)")
@@ -118,6 +118,13 @@ def _plot_format(path: str) -> str:
         raise OutputError(f"--plot {path}: unknown picture type {suffix!r} "
                           f"(one of {', '.join(PLOT_FORMATS)})")
     return suffix
+
+
+def _positive_float(text: str) -> float:
+    value = _non_negative_float(text)
+    if value == 0:
+        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
+    return value
 
 
 def _non_negative_float(text: str) -> float:
