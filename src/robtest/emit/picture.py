@@ -64,7 +64,8 @@ def plan_picture(scene: Scene, graph: Graph, plan: Plan) -> bytes:
         figure = Figure(figsize=FIGURE_SIZE_IN, dpi=DPI)
         grid = figure.add_gridspec(2, 2, width_ratios=(1.3, 1.0), left=0.0, right=0.97,
                                    bottom=0.13, top=0.92, wspace=0.05, hspace=0.3)
-        view = figure.add_subplot(grid[:, 0], projection="3d")
+        # drawing order by layer, not by depth: the trajectory must never hide behind moves
+        view = figure.add_subplot(grid[:, 0], projection="3d", computed_zorder=False)
         _draw_3d(view, scene, graph, plan)
         for row, (title, axes) in enumerate(_PROJECTIONS):
             _draw_projection(figure.add_subplot(grid[row, 1]), title, axes, scene, graph, plan)
@@ -240,17 +241,18 @@ def _draw_3d(ax, scene: Scene, graph: Graph, plan: Plan) -> None:
     from mpl_toolkits.mplot3d.art3d import Line3DCollection
 
     lines, _ = _shape_lines(scene.workspace)
-    ax.add_collection3d(Line3DCollection(lines, colors=_WORKSPACE_COLOUR, linewidths=0.5))
+    ax.add_collection3d(Line3DCollection(lines, colors=_WORKSPACE_COLOUR, linewidths=0.5, zorder=1))
     for k, zone in enumerate(scene.zones):
         lines, style = _shape_lines(zone.shape)
         if lines:
             ax.add_collection3d(Line3DCollection(lines, colors=_zone_colour(k), linewidths=1.0,
-                                                 linestyles=style))
+                                                 linestyles=style, zorder=2))
     moves = _move_segments(graph)
     if len(moves):
-        ax.add_collection3d(Line3DCollection(moves, colors=_MOVE_COLOUR, linewidths=0.4, alpha=0.35))
+        ax.add_collection3d(Line3DCollection(moves, colors=_MOVE_COLOUR, linewidths=0.4,
+                                             alpha=_move_alpha(len(moves)), zorder=1.5))
     positions = graph.positions.reshape(-1, 3)
-    ax.scatter(*positions.T, s=14, color="black", depthshade=False)
+    ax.scatter(*positions.T, s=14, color="black", depthshade=False, zorder=3)
     labels = _point_labels(plan, graph.names)
     visited = set(plan.path)
     for name, p in zip(graph.names, positions):
@@ -258,10 +260,10 @@ def _draw_3d(ax, scene: Scene, graph: Graph, plan: Plan) -> None:
         on_path = name in visited
         ax.text(*p, "  " + labels[name], fontsize=8 if on_path else 7,
                 color=_TRAJECTORY_COLOUR if on_path else "black",
-                fontweight="bold" if on_path else "normal")
+                fontweight="bold" if on_path else "normal", zorder=5)
     path = _trajectory(plan)
     if len(path):
-        ax.plot(*path.T, color=_TRAJECTORY_COLOUR, linewidth=2.6)
+        ax.plot(*path.T, color=_TRAJECTORY_COLOUR, linewidth=2.6, zorder=4)
         ax.scatter(*path[0], s=70, color="limegreen", edgecolors="black", depthshade=False, zorder=5)
     low, high = _bounds(scene, graph)
     ax.set_xlim(low[0], high[0])
@@ -294,7 +296,7 @@ def _draw_projection(ax, title: str, axes: tuple[int, int], scene: Scene, graph:
     moves = _move_segments(graph)
     if len(moves):
         ax.add_collection(LineCollection(moves[:, :, [a, b]], colors=_MOVE_COLOUR, linewidths=0.4,
-                                         alpha=0.35))
+                                         alpha=_move_alpha(len(moves))))
     positions = graph.positions.reshape(-1, 3)
     ax.scatter(positions[:, a], positions[:, b], s=10, color="black", zorder=3)
     for name, p in zip(graph.names, positions):
@@ -317,6 +319,11 @@ def _draw_projection(ax, title: str, axes: tuple[int, int], scene: Scene, graph:
     ax.set_title(title, fontsize=10)
     ax.tick_params(labelsize=7)
     ax.grid(True, lw=0.3, alpha=0.5)
+
+
+def _move_alpha(moves: int) -> float:
+    """Faint, and fainter when there are many: a dense graph must not hide the trajectory."""
+    return min(0.35, 4.5 / np.sqrt(moves))
 
 
 def _zone_colour(k: int) -> str:
