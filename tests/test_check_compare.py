@@ -123,3 +123,33 @@ def test_a_zero_threshold_still_finds_the_points(plan):
     report = check_execution(plan, simulate(plan, [parse_fault("noise:0.01")]), thresholds)
     assert all(p.reached for p in report.points)
     assert not report.passed and all(not m.position_ok for m in report.moves)
+
+
+def test_the_way_to_the_start_is_not_judged(plan):
+    # A real program's first MoveL brings the robot to the start from elsewhere.
+    ideal = ideal_trajectory(plan)
+    home = ideal.points[0] + np.array([0.0, -300.0, 200.0])
+    to_start = trajectory_through(["home", "p10"], np.vstack([home, ideal.points[0]]), 500, 2000)
+    approach_t = np.arange(0, to_start.duration_s, 0.01)
+    trace = simulate(plan)
+    times = np.concatenate([approach_t, trace.times_s + approach_t[-1] + 0.01]) + 100.0
+    positions = np.vstack([to_start.position_at(approach_t), trace.positions_mm])
+    report = check_execution(plan, Trace(times, positions, "real.csv"), STRICT)
+    assert report.passed
+    assert report.unjudged_samples == pytest.approx(len(approach_t), abs=3)
+    # Judging starts where the robot is within half a threshold of the start
+    # point: the last of its way there can deviate by that much, never more.
+    assert report.max_mm <= 0.5 * STRICT.max_deviation_mm
+    assert max(abs(p.delay_s) for p in report.points) < 0.02
+    assert f"{report.unjudged_samples} samples before the robot was first at p10 are not judged" \
+        in verdict_table(report)
+    departure = check_execution(plan, Trace(times, positions, "real.csv"), STRICT,
+                                align="departure")
+    assert departure.passed and departure.time_shift_s == pytest.approx(report.time_shift_s,
+                                                                        abs=0.01)
+
+
+def test_a_log_that_never_reaches_the_start_is_judged_whole(plan):
+    report = check_execution(plan, simulate(plan, [parse_fault("miss:0")]), STRICT)
+    assert report.unjudged_samples == 0
+    assert not report.points[0].reached and not report.passed

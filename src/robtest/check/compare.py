@@ -22,11 +22,13 @@ Contract:
   that far from it: a level crossing on the approach, which noise, a stop,
   or an overshoot and return do not move. The delay is observed minus ideal
   time; the observed arrival reported is the ideal arrival plus the delay.
-- **Time origin**: ``align="start"``: the log's first sample is the
-  program's start (what ``robtest simulate`` writes); ``align="departure"``:
-  the moment the trace first gets ``reach_radius_mm`` from the first point is
-  the ideal moment of that (for logs that start before the program; a
-  ``lag`` before the start is then invisible).
+- **Time origin**: samples before the robot is first at the start point
+  (the way there from wherever it was) are not judged. ``align="start"``:
+  the first sample at the start point is 0 s (for ``robtest simulate``
+  logs, the first sample); ``align="departure"``: the moment the trace then
+  gets ``reach_radius_mm`` from the start point is the ideal moment of that
+  (for logs recorded while the robot waited at the start; a ``lag`` before
+  the start is then invisible).
 - **Verdicts**: a point passes when reached, its closest approach is within
   ``max_deviation_mm`` and ``|delay| <= max_delay_s`` (early is as wrong as
   late). The first point is where the robot stands when the program starts:
@@ -197,8 +199,10 @@ class CheckReport:
     """The whole judgement of one execution.
 
     ``times_s`` ``(k,) float`` (aligned to the ideal time), ``deviation_mm``
-    ``(k,) float`` and ``move`` ``(k,) int`` (1-based) are per sample, for
-    plots; ``time_shift_s`` is what was subtracted from the log's times.
+    ``(k,) float`` and ``move`` ``(k,) int`` (1-based) are per judged sample,
+    for plots; ``time_shift_s`` is what was subtracted from the log's times;
+    ``unjudged_samples`` how many samples came before the robot was first at
+    the start point (its way there is not part of the trajectory).
     """
 
     scene: str
@@ -213,6 +217,7 @@ class CheckReport:
     deviation_mm: np.ndarray
     move: np.ndarray
     warnings: tuple[str, ...] = ()
+    unjudged_samples: int = 0
 
     @property
     def passed(self) -> bool:
@@ -249,6 +254,7 @@ class CheckReport:
             "align": self.align,
             "time_shift_s": r(self.time_shift_s),
             "samples": int(len(self.times_s)),
+            "unjudged_samples": self.unjudged_samples,
             "deviation_mm": {"max": r(self.max_mm), "mean": r(self.mean_mm),
                              "p95": r(self.p95_mm)},
             "points": [
@@ -303,11 +309,9 @@ def compare_trace(ideal: IdealTrajectory, trace: Trace, thresholds: Thresholds,
     """
     if align not in ALIGNMENTS:
         raise ValueError(f"align must be one of {ALIGNMENTS}, got {align!r}")
-    positions = trace.positions_mm
-    shift = float(trace.times_s[0])
-    if align == "departure":
-        shift = _departure_shift(ideal, trace, thresholds.reach_radius_mm)
-    times = trace.times_s - shift
+    begin, shift = _time_origin(ideal, trace, thresholds, align)
+    positions = trace.positions_mm[begin:]
+    times = trace.times_s[begin:] - shift
 
     points = _reach_points(ideal, times, positions, thresholds)
     deviation, move = _deviation_by_move(ideal, times, positions, points)
@@ -333,7 +337,7 @@ def compare_trace(ideal: IdealTrajectory, trace: Trace, thresholds: Thresholds,
         scene="", source=trace.source, thresholds=thresholds, align=align,
         time_shift_s=shift, points=tuple(points), moves=tuple(moves), times_s=times,
         positions_mm=positions, deviation_mm=deviation, move=move,
-        warnings=trace.warnings,
+        warnings=trace.warnings, unjudged_samples=begin,
     )
 
 
@@ -370,14 +374,31 @@ def _deviation_by_move(ideal: IdealTrajectory, times: np.ndarray, positions: np.
     return deviation, move
 
 
-def _departure_shift(ideal: IdealTrajectory, trace: Trace, radius_mm: float) -> float:
-    """The log time minus the ideal time of first getting ``radius_mm`` from the start."""
-    ideal_s = ideal.departure_s(radius_mm)
-    away = np.flatnonzero(np.linalg.norm(trace.positions_mm - ideal.points[0], axis=1)
-                          > radius_mm)
-    if not math.isfinite(ideal_s) or away.size == 0:
-        return float(trace.times_s[0])  # nothing to align on: fall back to the log's start
-    return float(trace.times_s[away[0]] - ideal_s)
+def _time_origin(ideal: IdealTrajectory, trace: Trace, thresholds: Thresholds,
+                 align: str) -> tuple[int, float]:
+    """The first sample judged, and the log time that is the ideal 0 s.
+
+    The first judged sample is the first one at the start point (its first
+    approach, as for any point); the ideal 0 s is that sample's time
+    (``start``) or the moment the trace leaves the start point's reach radius
+    after it, minus when the ideal motion does (``departure``). A log that
+    never reaches the start point is judged whole from its first sample.
+    """
+    radius = thresholds.reach_radius_mm
+    distance, first, end = _first_approach(trace.positions_mm, ideal.points[0], 0, radius)
+    if first is None:
+        return 0, float(trace.times_s[0])
+    approach = distance[first:end]
+    level = float(approach.min()) + ARRIVAL_MARGIN * max(thresholds.max_deviation_mm,
+                                                         SMALLEST_SCALE_MM)
+    begin = first + int(np.flatnonzero(approach <= level)[0])
+    shift = float(trace.times_s[begin])
+    if align == "departure":
+        ideal_s = ideal.departure_s(radius)
+        away = np.flatnonzero(distance[begin:] > radius)
+        if away.size and math.isfinite(ideal_s):
+            shift = float(trace.times_s[begin + int(away[0])]) - ideal_s
+    return begin, shift
 
 
 def _first_approach(positions: np.ndarray, point: np.ndarray, start: int,

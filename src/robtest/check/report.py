@@ -32,8 +32,11 @@ def verdict_table(report: CheckReport) -> str:
         f"{len(report.times_s)} samples over {report.times_s[-1] - report.times_s[0]:.3f} s",
         f"thresholds: deviation {th.max_deviation_mm:g} mm, delay {th.max_delay_s:g} s, "
         f"reach radius {th.reach_radius_mm:g} mm; time origin: {report.align}",
-        "",
     ]
+    if report.unjudged_samples:
+        lines.append(f"{report.unjudged_samples} samples before the robot was first at "
+                     f"{report.points[0].name} are not judged")
+    lines.append("")
     names = [f"{m.start} -> {m.end}" for m in report.moves]
     width = max([len("move"), *map(len, names)])
     header = (f"{'#':>3}  {'move':<{width}}  {'samples':>7}  {'max mm':>8}  {'mean mm':>8}  "
