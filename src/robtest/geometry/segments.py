@@ -241,14 +241,16 @@ def _bisect_beyond_cap(
     """Minimiser in ``[lo, hi]`` of the convex ``max(rho - r, 0)^2 + (u - cap)^2``."""
     lo = lo.copy()
     hi = hi.copy()
-    dq = frame.dq[rows]
+    qa, dq = frame.qa[rows], frame.dq[rows]
+    # rho^2 = qq + 2 qd t + dd t^2: the derivative's sign only needs these scalars.
+    qq, qd, dd = row_dot(qa, qa), row_dot(qa, dq), row_dot(dq, dq)
+    axial_offset = frame.ua[rows] - cap
     du = frame.du[rows]
     for _ in range(BISECTION_STEPS):
         t = 0.5 * (lo + hi)
-        q = frame.radial(t, rows)
-        rho = np.sqrt(row_dot(q, q))
+        rho = np.sqrt(np.maximum(qq + t * (2 * qd + t * dd), 0.0))
         radial_gap = np.maximum(rho - frame.radius, 0.0)
-        slope = radial_gap * _safe_ratio(row_dot(q, dq), rho) + (frame.axial(t, rows) - cap) * du
+        slope = radial_gap * _safe_ratio(qd + t * dd, rho) + (axial_offset + t * du) * du
         rising = slope > 0
         hi = np.where(rising, t, hi)
         lo = np.where(rising, lo, t)

@@ -29,7 +29,6 @@ import numpy as np
 
 from ..scene.model import Box, Capsule, Cylinder, Implicit, Sphere
 from .segments import (
-    AxisFrame,
     row_dot,
     box_sq_distance,
     cylinder_sq_distance,
@@ -160,15 +159,39 @@ def _linear_interval(start, slope, low, high):
     return lo, hi
 
 
-def _meets_tube(frame: AxisFrame, radius: float, low: float, high: float) -> np.ndarray:
-    """Does the segment meet ``{rho <= radius, low <= u <= high}`` (closed)?"""
-    alpha = row_dot(frame.dq, frame.dq)
-    beta = row_dot(frame.qa, frame.dq)
-    gamma = row_dot(frame.qa, frame.qa) - radius * radius
-    r_lo, r_hi = _quadratic_interval(alpha, beta, gamma)
-    u_lo, u_hi = _linear_interval(frame.ua, frame.du, low, high)
-    lo = np.maximum(np.maximum(r_lo, u_lo), 0.0)
-    hi = np.minimum(np.minimum(r_hi, u_hi), 1.0)
+class _Tube:
+    """Parameter intervals of segments against tubes around one cylinder's axis.
+
+    With ``r = a - start``, ``d = b - a`` and the unit axis ``w``: the axial
+    coordinate is ``u(t) = ua + t du`` and the squared distance to the axis
+    ``rho(t)^2 = qq + 2 qd t + dd t^2`` (Pythagoras: ``|r + t d|^2 - u(t)^2``),
+    shared by every radius; ``u`` is shared by every pair of cap planes.
+    """
+
+    def __init__(self, cylinder: Cylinder, a: np.ndarray, b: np.ndarray):
+        axis = cylinder.end - cylinder.start
+        w = axis / np.linalg.norm(axis)
+        r = a - cylinder.start
+        d = b - a
+        self.ua = r @ w
+        self.du = d @ w
+        self.qq = np.maximum(row_dot(r, r) - self.ua * self.ua, 0.0)
+        self.qd = row_dot(r, d) - self.ua * self.du
+        self.dd = np.maximum(row_dot(d, d) - self.du * self.du, 0.0)
+
+    def within_radius(self, radius: float):
+        """``(lo, hi)`` of t where ``rho(t) <= radius``."""
+        return _quadratic_interval(self.dd, self.qd, self.qq - radius * radius)
+
+    def between(self, low: float, high: float):
+        """``(lo, hi)`` of t where ``low <= u(t) <= high``."""
+        return _linear_interval(self.ua, self.du, low, high)
+
+
+def _meet(radial, axial) -> np.ndarray:
+    """Do the two t-intervals and [0, 1] have a common point?"""
+    lo = np.maximum(np.maximum(radial[0], axial[0]), 0.0)
+    hi = np.minimum(np.minimum(radial[1], axial[1]), 1.0)
     return lo <= hi
 
 
@@ -188,13 +211,15 @@ def cylinder_status(cylinder: Cylinder, a: np.ndarray, b: np.ndarray, clearance:
     near = _near_ball(a, b, center, reach)
     if near.size == 0:
         return codes
-    frame = AxisFrame(cylinder, a[near], b[near])
+    tube = _Tube(cylinder, a[near], b[near])
     r, c = cylinder.radius, clearance
-    hull = _meets_tube(frame, r + c, -c, length + c)
+    wide = tube.within_radius(r + c)
+    long = tube.between(-c, length + c)
+    hull = _meet(wide, long)
     if clearance <= 0:
         codes[near] = hull
         return codes
-    sure = hull & (_meets_tube(frame, r + c, 0.0, length) | _meets_tube(frame, r, -c, length + c))
+    sure = hull & (_meet(wide, tube.between(0.0, length)) | _meet(tube.within_radius(r), long))
     codes[near[sure]] = BLOCKED
     unsure = near[hull & ~sure]
     if unsure.size:
