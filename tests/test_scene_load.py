@@ -282,3 +282,14 @@ def test_numbers_are_read_exactly(zones, tmp_path):
     path.write_text(path.read_text().replace("{csv: pts.csv}", "[" + ", ".join(
         f"{{name: q{i}, at: [{d}, 0, 500]}}" for i, d in enumerate(DIGITS)) + "]"))
     assert _numbers_read_in_a_fresh_process(path) == [*DIGITS.values(), DIGITS["988.8000000000001"]]
+
+
+def test_distance_cost_in_blocks_matches_pairwise_norms():
+    from robtest.scene.costs import distance_cost
+
+    p = np.random.default_rng(7).uniform(-1000, 1000, (300, 3))  # several row blocks
+    cost = distance_cost(p)
+    i, j = np.triu_indices(300, 1)
+    np.testing.assert_allclose(cost[i, j], np.linalg.norm(p[i] - p[j], axis=1), rtol=1e-14)
+    np.testing.assert_array_equal(cost, cost.T)  # symmetric, exactly
+    assert np.isnan(np.diag(cost)).all()

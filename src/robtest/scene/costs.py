@@ -20,6 +20,9 @@ from .fields import Field, describe, did_you_mean, format_number, unknown_key_me
 
 __all__ = ["COST_KINDS", "parse_cost", "distance_cost", "TABLE_COLUMNS"]
 
+#: Rows of the distance matrix computed at once (a block's differences: rows x n x 24 bytes).
+_DISTANCE_ROWS = 128
+
 #: Header of a cost table.
 TABLE_COLUMNS = ("from", "to", "cost")
 
@@ -34,8 +37,12 @@ def distance_cost(positions: np.ndarray) -> np.ndarray:
     >>> float(distance_cost(np.array([[0.0, 0, 0], [3, 4, 0]]))[0, 1])
     5.0
     """
-    diff = positions[:, None, :] - positions[None, :, :]
-    cost = np.sqrt(np.einsum("ijk,ijk->ij", diff, diff))
+    n = len(positions)
+    cost = np.empty((n, n))
+    # rows in blocks: the (rows, n, 3) differences stay small whatever n is
+    for lo in range(0, n, _DISTANCE_ROWS):
+        diff = positions[lo : lo + _DISTANCE_ROWS, None, :] - positions[None, :, :]
+        cost[lo : lo + _DISTANCE_ROWS] = np.sqrt(np.einsum("ijk,ijk->ij", diff, diff))
     np.fill_diagonal(cost, np.nan)
     return cost
 
