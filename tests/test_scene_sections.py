@@ -40,7 +40,7 @@ def test_zones_accepted(zone):
 @pytest.mark.parametrize(
     "settings, pattern",
     [
-        ({"speed": True}, r"program\.speed: must be a string, got true"),
+        ({"speed": True}, r"program\.speed: must be a speeddata name \(v5 \.\.\. v7000, vmax\) or a number in mm/s, got true"),
         ({"speed": "fast"}, r"program\.speed: must be a speeddata name .* got 'fast' \(one of v5, "),
         ({"zone": 10}, r"program\.zone: must be a string, got 10"),
         ({"wobj": "1wobj"}, r"program\.wobj: must be an identifier"),

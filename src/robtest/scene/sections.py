@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import re
 
-from .fields import Field, did_you_mean
+from .fields import Field, describe, did_you_mean
 from .model import DEFAULT_ORIENTATION, CheckSpec, ProgramSpec, SearchSpec
 
 __all__ = [
@@ -113,6 +113,9 @@ def _identifier(f: Field, default):
 def _speed(f: Field, default):
     if isinstance(f.value, (int, float)) and not isinstance(f.value, bool):
         return f.number(above=0)
+    if not f.missing and not isinstance(f.value, str):
+        f.report(f"must be a speeddata name (v5 ... v7000, vmax) or a number in mm/s, got {describe(f.value)}")
+        return None
     return _named(f, SPEED_NAMES, "speeddata name or a number in mm/s", default)
 
 
