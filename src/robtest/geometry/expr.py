@@ -254,14 +254,16 @@ class BinaryOp(Expr):
         return (DomainCondition(self.right, "nonzero"),) if self.op == "/" else ()
 
     def evaluate(self, coords):
-        u = self.left.evaluate(coords)
-        v = self.right.evaluate(coords)
-        if self.op == "+":
-            return u + v
-        if self.op == "-":
-            return u - v
-        if self.op == "*":
-            return u * v
+        u = np.asarray(self.left.evaluate(coords), dtype=float)
+        v = np.asarray(self.right.evaluate(coords), dtype=float)
+        # overflow gives inf and inf - inf gives NaN, as intended: no warning
+        with np.errstate(over="ignore", invalid="ignore"):
+            if self.op == "+":
+                return u + v
+            if self.op == "-":
+                return u - v
+            if self.op == "*":
+                return u * v
         return _numpy_divide(u, v)
 
     def to_codac(self, coords):
