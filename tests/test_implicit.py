@@ -418,3 +418,14 @@ def test_float_rounding_is_left_to_nearest():
     # parsed and computed at run time, both exact under round-to-nearest only
     assert float("2.38") == float.fromhex("0x1.30a3d70a3d70ap+1")
     assert float("2") / float("3") == float.fromhex("0x1.5555555555555p-1")
+
+
+def test_sampling_in_chunks_gives_the_same_verdicts(monkeypatch):
+    rng = np.random.default_rng(9)
+    a, b = random_segments(rng, 200, spread=400)
+    shape = superquadric(250, 150, 100)
+    whole = ImplicitRegion(shape).zone_status(a, b)
+    monkeypatch.setattr(implicit, "SAMPLING_CHUNK", 7)
+    chunked = ImplicitRegion(shape).zone_status(a, b)
+    np.testing.assert_array_equal(chunked, whole)
+    assert 20 < int((whole == BLOCKED).sum()) < 180

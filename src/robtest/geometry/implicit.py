@@ -57,8 +57,10 @@ __all__ = [
 #: the coordinates' magnitude (plus as many mm), far above float rounding.
 BOX_MARGIN_RELATIVE = 1e-9
 
-#: Points sampled along each segment to find a point worth proving inside.
+#: Points sampled along each segment to find a point worth proving inside,
+#: and segments sampled at once (the temporaries are chunk x samples x 3).
 SAMPLES_PER_SEGMENT = 17
+SAMPLING_CHUNK = 8192
 
 
 @dataclass(frozen=True)
@@ -325,17 +327,21 @@ class ImplicitRegion:
         """Per segment, the sampled t deepest inside (outside) the region, or NaN.
 
         Only a suggestion for the interval proof: it saves the bisection on
-        moves that plainly cross a zone (leave the workspace).
+        moves that plainly cross a zone (leave the workspace). Segments are
+        sampled in chunks so that the temporaries stay small.
         """
         candidate = np.full(len(a), np.nan)
         todo = np.flatnonzero(~np.isnan(t_ranges[:, 0]))
-        if todo.size == 0:
-            return candidate
-        lo, hi = t_ranges[todo, 0:1], t_ranges[todo, 1:2]
+        for start in range(0, todo.size, SAMPLING_CHUNK):
+            rows = todo[start : start + SAMPLING_CHUNK]
+            candidate[rows] = self._deepest_sample(a[rows], b[rows], t_ranges[rows], samples, inside)
+        return candidate
+
+    def _deepest_sample(self, a, b, t_ranges, samples, inside: bool) -> np.ndarray:
+        lo, hi = t_ranges[:, 0:1], t_ranges[:, 1:2]
         t = lo + (hi - lo) * samples[None, :]  # (r, s)
-        d = (b[todo] - a[todo])[:, None, :]
-        points = a[todo][:, None, :] + t[..., None] * d  # (r, s, 3)
-        g = self.margins(points.reshape(-1, 3)).reshape(len(todo), len(samples), -1)
+        points = a[:, None, :] + t[..., None] * (b - a)[:, None, :]  # (r, s, 3)
+        g = self.margins(points.reshape(-1, 3)).reshape(len(a), len(samples), -1)
         with np.errstate(invalid="ignore"):
             if inside:
                 worst = np.max(g, axis=2)  # NaN where undefined: never a candidate
@@ -345,8 +351,7 @@ class ImplicitRegion:
                 score = np.where(worst > 0, -worst, np.nan)
         has = ~np.all(np.isnan(score), axis=1)
         best = np.nanargmin(np.where(has[:, None], score, 0.0), axis=1)
-        candidate[todo[has]] = t[has, best[has]]
-        return candidate
+        return np.where(has, t[np.arange(len(a)), best], np.nan)
 
 
 def _as_segments(a, b) -> tuple[np.ndarray, np.ndarray]:
