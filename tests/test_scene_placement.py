@@ -70,7 +70,15 @@ def test_clearance_rule_is_distance_greater_than_clearance(at, zone, distance):
             scene_from_dict(scene([at], clearance=clearance, zones=(zone,)))
 
 
-@pytest.mark.parametrize("at, zone", [(k[0], k[1]) for k in KNOWN if k[2] == 0] + [([350, 0, 50], "crate"), ([-400, 0, 40], "turned"), ([0, -400, 200], "post"), ([100, 400, 20], "rail")])
+INSIDE_OR_ON = [(k[0], k[1]) for k in KNOWN if k[2] == 0] + [
+    ([350, 0, 50], "crate"),
+    ([-400, 0, 40], "turned"),
+    ([0, -400, 200], "post"),  # on the top cap
+    ([100, 400, 20], "rail"),  # on the end ball
+]
+
+
+@pytest.mark.parametrize("at, zone", INSIDE_OR_ON)
 def test_point_inside_or_on_a_zone_is_reported(at, zone):
     with pytest.raises(SceneError, match=rf"point 'q0' is inside zone '{zone}'"):
         scene_from_dict(scene([at], zones=(zone,)))

@@ -68,7 +68,8 @@ def cost_from_table(f: Field, names: tuple, positions: np.ndarray, base_dir: Pat
         for column in ("from", "to"):
             name = row[column]
             if name not in index:
-                problems.add_in_file(file, line, f"{column}: unknown point {name!r}{did_you_mean(name, names)}")
+                hint = did_you_mean(name, names)
+                problems.add_in_file(file, line, f"{column}: unknown point {name!r}{hint}")
             ends.append(index.get(name))
         value = _table_cost(row["cost"], lambda m, line=line: problems.add_in_file(file, line, m))
         if None in ends or value is None:
@@ -112,7 +113,9 @@ def cost_from_matrix(f: Field, names: tuple, positions: np.ndarray, base_dir: Pa
                 ok = False
             elif i == j:
                 if value != 0:
-                    item.report(f"the diagonal (a move to itself) must be null or 0, got {format_number(value)}")
+                    item.report(
+                        f"the diagonal (a move to itself) must be null or 0, got {format_number(value)}"
+                    )
                     ok = False
             else:
                 cost[i, j] = value

@@ -120,7 +120,8 @@ def _header_ok(header, required, optional, problems: Problems, file: str, line: 
     ok = True
     for name in header:
         if name not in required and name not in optional:
-            problems.add_in_file(file, line, "header: " + unknown_key_message(name, required + optional, what="column"))
+            message = unknown_key_message(name, required + optional, what="column")
+            problems.add_in_file(file, line, f"header: {message}")
             ok = False
     missing = [name for name in required if name not in header]
     if missing:

@@ -114,7 +114,9 @@ def _speed(f: Field, default):
     if isinstance(f.value, (int, float)) and not isinstance(f.value, bool):
         return f.number(above=0)
     if not f.missing and not isinstance(f.value, str):
-        f.report(f"must be a speeddata name (v5 ... v7000, vmax) or a number in mm/s, got {describe(f.value)}")
+        f.report(
+            f"must be a speeddata name (v5 ... v7000, vmax) or a number in mm/s, got {describe(f.value)}"
+        )
         return None
     return _named(f, SPEED_NAMES, "speeddata name or a number in mm/s", default)
 
