@@ -420,12 +420,19 @@ def test_float_rounding_is_left_to_nearest():
     assert float("2") / float("3") == float.fromhex("0x1.5555555555555p-1")
 
 
-def test_sampling_in_chunks_gives_the_same_verdicts(monkeypatch):
+def test_sampled_candidates_are_inside_and_independent_of_chunking(monkeypatch):
     rng = np.random.default_rng(9)
     a, b = random_segments(rng, 200, spread=400)
-    shape = superquadric(250, 150, 100)
-    whole = ImplicitRegion(shape).zone_status(a, b)
+    region = ImplicitRegion(superquadric(250, 150, 100))
+    t_ranges = np.tile([0.0, 1.0], (len(a), 1))
+    samples = np.linspace(0.0, 1.0, implicit.SAMPLES_PER_SEGMENT)
+    whole = region._sampled_candidate(a, b, t_ranges, samples, inside=True)
     monkeypatch.setattr(implicit, "SAMPLING_CHUNK", 7)
-    chunked = ImplicitRegion(shape).zone_status(a, b)
+    chunked = region._sampled_candidate(a, b, t_ranges, samples, inside=True)
     np.testing.assert_array_equal(chunked, whole)
-    assert 20 < int((whole == BLOCKED).sum()) < 180
+    found = ~np.isnan(whole)
+    assert 20 < found.sum() < 180
+    points = a[found] + whole[found, None] * (b[found] - a[found])
+    assert region.contains(points).all()
+    # every candidate is proved: those moves are blocked
+    assert np.all(region.zone_status(a[found], b[found]) == BLOCKED)
