@@ -367,3 +367,23 @@ def test_loading_robtest_keeps_round_to_nearest_arithmetic():
     one, tiny = np.array([1.0]), np.array([2.0**-60])
     assert (one + tiny)[0] == 1.0
     assert (-one - tiny)[0] == -1.0
+
+
+@pytest.mark.parametrize(
+    "module",
+    [
+        "robtest.geometry.frames",
+        "robtest.geometry.segments",
+        "robtest.geometry.status",
+        "robtest.geometry.scalar",
+        "robtest.geometry.bounds",
+        "robtest.graph.build",
+        "robtest.bench.instances",
+    ],
+)
+def test_docstring_examples_run(module):
+    import doctest
+    import importlib
+
+    result = doctest.testmod(importlib.import_module(module))
+    assert result.attempted > 0 and result.failed == 0

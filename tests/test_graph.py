@@ -146,7 +146,8 @@ def test_graph_command_writes_the_contract_file(tmp_path, capsys):
     assert data == json.loads(json.dumps(want))
     n = len(data["points"])
     assert len(data["arcs"]) + len(data["blocked"]) == n * (n - 1)
-    assert {b[2] for b in data["blocked"]} <= {"workspace", "cost", "robot", "table", "cabinet", "lamp", "pipe"}
+    zones = {"robot", "table", "cabinet", "lamp", "pipe"}
+    assert {b[2] for b in data["blocked"]} <= zones | {"workspace", "cost"}
 
 
 def test_graph_command_on_a_bad_scene_writes_nothing(tmp_path, capsys):

@@ -58,7 +58,8 @@ def test_written_scene_loads_with_valid_points_and_every_kind(tmp_path, seed):
     np.testing.assert_allclose(robot.shape.start[:2], scene.workspace.center[:2])
     kinds = {type(z.shape) for z in scene.zones}
     assert kinds == {Sphere, Box, Cylinder, Capsule}
-    assert any(not np.allclose(z.shape.rotation, np.eye(3)) for z in scene.zones if isinstance(z.shape, Box))
+    boxes = [z.shape for z in scene.zones if isinstance(z.shape, Box)]
+    assert any(not np.allclose(box.rotation, np.eye(3)) for box in boxes)
     at = scene.positions
     assert np.all(np.linalg.norm(at - scene.workspace.center, axis=1) <= scene.workspace.radius)
     for zone in scene.zones:

@@ -8,8 +8,8 @@ measures, in the same process and so under the same machine load:
   zones, over the build's wall time, workspace and cost included);
 - the same tests by a plain per-pair Python loop over a sample of pairs
   (:mod:`robtest.geometry.scalar`: the same exact formulas in scalar code
-  behind a bounding-ball pre-test, every zone tested), extrapolated, and the ratio of the two; the loop's verdicts
-  are checked against the graph's on the sample;
+  behind a bounding-ball pre-test, every zone tested), extrapolated, and the
+  ratio of the two; the loop's verdicts are checked against the graph's;
 - the build testing each zone only on segments still free (the default)
   and on every segment, best of ``--repeat`` each;
 - peak memory traced during one build, beside the size of the result.
@@ -41,11 +41,13 @@ __all__ = ["add_arguments", "run", "measure"]
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--points", type=int, default=1000, metavar="N", help="points (default 1000)")
-    parser.add_argument("--zones", type=int, default=20, metavar="K", help="zones, robot included (default 20)")
+    parser.add_argument("--zones", type=int, default=20, metavar="K",
+                        help="zones, robot included (default 20)")
     parser.add_argument("--seed", type=int, default=1, metavar="S", help="scene seed (default 1)")
     parser.add_argument("--baseline-pairs", type=int, default=1500, metavar="P",
                         help="pairs timed in the per-pair Python loop (default 1500)")
-    parser.add_argument("--repeat", type=int, default=3, metavar="R", help="builds per policy, best kept (default 3)")
+    parser.add_argument("--repeat", type=int, default=3, metavar="R",
+                        help="builds of each kind, the best kept (default 3)")
     parser.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
 
 
@@ -157,7 +159,8 @@ def report(f: dict) -> str:
         f"({f['segment_zone_tests']} tests, {f['tests_run']} run; "
         f"{f['tests_per_cpu_s'] / 1e6:.1f} M per CPU second)   target >= 10 M/s",
         f"  per-pair loop   {loop['tests_per_s'] / 1e3:.1f} k tests/s on {loop['pairs']} pairs "
-        f"(whole graph: ~{loop['extrapolated_s']:.0f} s); verdicts agree on {loop['agree']}/{loop['pairs']}",
+        f"(whole graph: ~{loop['extrapolated_s']:.0f} s); "
+        f"verdicts agree on {loop['agree']}/{loop['pairs']}",
         f"  speed-up        {f['speedup']:.0f}x",
         f"  every zone      {f['build_every_zone_s']:.3f} s when blocked segments are tested again",
         f"  memory          peak {mem['traced_peak_mb']:.1f} MB traced during a build "

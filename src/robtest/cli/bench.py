@@ -41,6 +41,8 @@ def run(args: argparse.Namespace) -> int:
         if exc.name != f"robtest.bench.{args.name}":
             raise
         raise RobtestError(f"benchmark {args.name!r} is not installed in this version") from None
-    parser = argparse.ArgumentParser(prog=f"robtest bench {args.name}", description=BENCHMARKS[args.name])
+    parser = argparse.ArgumentParser(
+        prog=f"robtest bench {args.name}", description=BENCHMARKS[args.name]
+    )
     module.add_arguments(parser)
     return int(module.run(parser.parse_args(args.options)) or 0)

@@ -45,7 +45,8 @@ def summary(name: str, graph: Graph, load_s: float, build_s: float) -> str:
     """Points, arcs, density, who blocks how many moves, per-zone work and times."""
     n = graph.n
     lines = [
-        f"{name}: {n} points, {graph.n_arcs} arcs of {n * (n - 1)} moves, density Rho {graph.density:.3f}",
+        f"{name}: {n} points, {graph.n_arcs} arcs of {n * (n - 1)} moves, "
+        f"density Rho {graph.density:.3f}",
         f"  time      load {load_s:.3f} s, graph {build_s:.3f} s",
     ]
     counts = graph.blocked_counts()
@@ -53,7 +54,8 @@ def summary(name: str, graph: Graph, load_s: float, build_s: float) -> str:
     lines.append(f"  blocked   {blocked or 'none'} (ordered moves, first blocker)")
     if graph.zone_stats:
         width = max(len(s.name) for s in graph.zone_stats)
-        lines.append(f"  {'tested':{width}}  {'free':>8} {'blocked':>8} {'undecided':>9} {'ms':>8}  method")
+        head = f"{'free':>8} {'blocked':>8} {'undecided':>9} {'ms':>8}  method"
+        lines.append(f"  {'tested':{width}}  {head}")
         for s in graph.zone_stats:
             lines.append(
                 f"  {s.name:{width}}  {s.free:8d} {s.blocked:8d} {s.undecided:9d} "

@@ -15,7 +15,7 @@ import numpy as np
 
 from ..scene.model import Box, Capsule, Cylinder, Implicit, Sphere
 
-__all__ = ["BOUNDS", "zone_bounds", "register_bounds", "overlapping"]
+__all__ = ["BOUNDS", "zone_bounds"]
 
 
 def _sphere(s: Sphere):
@@ -46,7 +46,7 @@ def _implicit(shape: Implicit):
     return box[:, 0], box[:, 1]
 
 
-#: Shape type -> ``fn(shape) -> (low, high) | None``.
+#: Shape type -> ``fn(shape) -> (low, high) | None``; a new kind adds one entry.
 BOUNDS: dict[type, Callable] = {
     Sphere: _sphere,
     Box: _box,
@@ -54,11 +54,6 @@ BOUNDS: dict[type, Callable] = {
     Cylinder: _cylinder,
     Implicit: _implicit,
 }
-
-
-def register_bounds(shape_type: type, fn: Callable) -> None:
-    """Give a new zone kind a bounding box ``fn(shape) -> (low, high) | None``."""
-    BOUNDS[shape_type] = fn
 
 
 def zone_bounds(shape) -> tuple[np.ndarray, np.ndarray] | None:
@@ -72,8 +67,3 @@ def zone_bounds(shape) -> tuple[np.ndarray, np.ndarray] | None:
     """
     fn = BOUNDS.get(type(shape))
     return None if fn is None else fn(shape)
-
-
-def overlapping(seg_low: np.ndarray, seg_high: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
-    """``(m,) bool``: does each segment's box ``[seg_low, seg_high]`` ``(m, 3)`` meet ``[low, high]``?"""
-    return np.all(seg_low <= high, axis=1) & np.all(seg_high >= low, axis=1)

@@ -208,8 +208,10 @@ def scalar_test(shape, clearance: float):
     --------
     >>> import numpy as np
     >>> blocked = scalar_test(Sphere(np.zeros(3), 100.0), 20.0)
-    >>> blocked((-200.0, 120.0, 0.0), (200.0, 120.0, 0.0)), blocked((-200.0, 121.0, 0.0), (200.0, 121.0, 0.0))
-    (True, False)
+    >>> blocked((-200.0, 120.0, 0.0), (200.0, 120.0, 0.0))
+    True
+    >>> blocked((-200.0, 121.0, 0.0), (200.0, 121.0, 0.0))
+    False
     """
     sq = SCALAR_SQ_DISTANCES[type(shape)](shape)
     center, radius = _bounding_ball(shape)

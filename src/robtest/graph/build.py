@@ -32,7 +32,9 @@ DEFAULT_BLOCK_PAIRS = 200_000
 
 
 
-def pair_blocks(n: int, block_pairs: int = DEFAULT_BLOCK_PAIRS) -> Iterator[tuple[np.ndarray, np.ndarray]]:
+def pair_blocks(
+    n: int, block_pairs: int = DEFAULT_BLOCK_PAIRS
+) -> Iterator[tuple[np.ndarray, np.ndarray]]:
     """Unordered pairs ``i < j`` of ``n`` points in blocks of whole rows.
 
     Yields
