@@ -309,11 +309,11 @@ def compare_trace(ideal: IdealTrajectory, trace: Trace, thresholds: Thresholds,
     """
     if align not in ALIGNMENTS:
         raise ValueError(f"align must be one of {ALIGNMENTS}, got {align!r}")
-    begin, shift = _time_origin(ideal, trace, thresholds, align)
+    begin, arrival_s, shift = _time_origin(ideal, trace, thresholds, align)
     positions = trace.positions_mm[begin:]
     times = trace.times_s[begin:] - shift
 
-    points = _reach_points(ideal, times, positions, thresholds)
+    points = _reach_points(ideal, times, positions, thresholds, arrival_s - shift)
     deviation, move = _deviation_by_move(ideal, times, positions, points)
     moves = []
     for k in range(1, len(ideal.points)):
@@ -375,30 +375,55 @@ def _deviation_by_move(ideal: IdealTrajectory, times: np.ndarray, positions: np.
 
 
 def _time_origin(ideal: IdealTrajectory, trace: Trace, thresholds: Thresholds,
-                 align: str) -> tuple[int, float]:
-    """The first sample judged, and the log time that is the ideal 0 s.
+                 align: str) -> tuple[int, float, float]:
+    """The first sample judged, when the robot got to the start, the log time of the ideal 0 s.
 
     The first judged sample is the first one at the start point (its first
-    approach, as for any point); the ideal 0 s is that sample's time
-    (``start``) or the moment the trace leaves the start point's reach radius
-    after it, minus when the ideal motion does (``departure``). A log that
-    never reaches the start point is judged whole from its first sample.
+    approach, as for any point). The ideal 0 s is (``start``) that sample's
+    time, or, when the robot came from elsewhere, when it stopped there
+    (braking at the program's acceleration from the level crossed), or
+    (``departure``) the moment the trace leaves the start point's reach
+    radius after it, minus when the ideal motion does. A log that never
+    reaches the start point is judged whole from its first sample.
     """
     radius = thresholds.reach_radius_mm
     distance, first, end = _first_approach(trace.positions_mm, ideal.points[0], 0, radius)
     if first is None:
-        return 0, float(trace.times_s[0])
+        return 0, float(trace.times_s[0]), float(trace.times_s[0])
     approach = distance[first:end]
     level = float(approach.min()) + ARRIVAL_MARGIN * max(thresholds.max_deviation_mm,
                                                          SMALLEST_SCALE_MM)
     begin = first + int(np.flatnonzero(approach <= level)[0])
-    shift = float(trace.times_s[begin])
+    arrival = _start_arrival_s(ideal, trace.times_s, distance, begin, level, float(approach.min()))
+    shift = arrival
     if align == "departure":
         ideal_s = ideal.departure_s(radius)
         away = np.flatnonzero(distance[begin:] > radius)
         if away.size and math.isfinite(ideal_s):
             shift = float(trace.times_s[begin + int(away[0])]) - ideal_s
-    return begin, shift
+    return begin, arrival, shift
+
+
+def _crossing_s(times: np.ndarray, distance: np.ndarray, i: int, level: float) -> float:
+    """When the trace crossed ``level`` into sample i, straight between samples."""
+    if i == 0 or distance[i - 1] <= level:
+        return float(times[i])
+    before, after = distance[i - 1], distance[i]
+    return float(times[i] - (level - after) / (before - after) * (times[i] - times[i - 1]))
+
+
+def _start_arrival_s(ideal: IdealTrajectory, times: np.ndarray, distance: np.ndarray, i: int,
+                     level: float, closest: float) -> float:
+    """When the robot got to the start point, the level being first crossed at sample i.
+
+    Already there at the log's start: that sample. Coming from elsewhere (the
+    program's first move): the crossing, then braking the rest of the way at
+    the program's acceleration, as every modelled move does.
+    """
+    if i == 0 or distance[i - 1] <= level:
+        return float(times[i])
+    braking_s = math.sqrt(2.0 * max(level - closest, 0.0) / ideal.acceleration_mm_s2)
+    return _crossing_s(times, distance, i, level) + braking_s
 
 
 def _first_approach(positions: np.ndarray, point: np.ndarray, start: int,
@@ -435,7 +460,8 @@ def _first_approach(positions: np.ndarray, point: np.ndarray, start: int,
 
 
 def _reach_points(ideal: IdealTrajectory, times: np.ndarray, positions: np.ndarray,
-                  thresholds: Thresholds) -> list[PointVerdict]:
+                  thresholds: Thresholds, start_s: float) -> list[PointVerdict]:
+    """Find each point in turn; ``start_s`` is when the robot got to the first one."""
     radius = thresholds.reach_radius_mm
     cursor = 0
     verdicts = []
@@ -451,14 +477,13 @@ def _reach_points(ideal: IdealTrajectory, times: np.ndarray, positions: np.ndarr
         closest = float(approach.min())
         level = closest + ARRIVAL_MARGIN * max(thresholds.max_deviation_mm, SMALLEST_SCALE_MM)
         i = first + int(np.flatnonzero(approach <= level)[0])
-        crossed_s = float(times[cursor + i])
-        if i > 0 and distance[i - 1] > level:
-            before, after = distance[i - 1], distance[i]
-            crossed_s -= (level - after) / (before - after) * float(times[cursor + i]
-                                                                    - times[cursor + i - 1])
-        # The ideal motion is that far from point k that long before reaching it.
-        to_go_s = ideal.time_to_travel_s(k, level) if k > 0 else 0.0
-        delay = float(crossed_s + to_go_s - ideal_s)
+        if k == 0:
+            arrived_s = start_s  # the time origin found it, from the same first approach
+        else:
+            # The ideal motion is that far from point k that long before reaching it.
+            arrived_s = (_crossing_s(times[cursor:], distance, i, level)
+                         + ideal.time_to_travel_s(k, level))
+        delay = float(arrived_s - ideal_s)
         nearest = cursor + first + int(np.argmin(approach))
         verdicts.append(PointVerdict(
             k, name, ideal_s, ideal_s + delay, delay, closest, reached=True,
