@@ -285,6 +285,18 @@ def check_execution(plan: Plan, trace: Trace, thresholds: Thresholds | None = No
     ------
     PlanFileError
         The plan has no move, or a speed that cannot be timed.
+
+    Examples
+    --------
+    >>> from robtest.check.simulate import parse_fault, simulate
+    >>> from robtest.plan import Plan, Waypoint
+    >>> from robtest.scene.model import ProgramSpec, SearchSpec
+    >>> plan = Plan("line", "optimal", 500.0, 500.0, ("a", "b"),
+    ...             (Waypoint("a", (0.0, 0.0, 0.0)), Waypoint("b", (500.0, 0.0, 0.0))),
+    ...             ProgramSpec(speed="v500"), SearchSpec())
+    >>> report = check_execution(plan, simulate(plan, [parse_fault("lag:0.3")]))
+    >>> report.passed, round(report.points[1].delay_s, 2), round(report.max_mm, 6)
+    (False, 0.3, 0.0)
     """
     thresholds = thresholds or thresholds_for(plan.check)
     report = compare_trace(ideal_trajectory(plan), trace, thresholds, align)

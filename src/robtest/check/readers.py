@@ -104,7 +104,15 @@ def read_log(path: str | Path, fmt: str = "auto", layout: CsvLayout | None = Non
 
 def read_log_text(text: str, source: str = "log", fmt: str = "auto",
                   layout: CsvLayout | None = None) -> Trace:
-    """:func:`read_log` from the log's text; ``source`` names it in messages."""
+    r""":func:`read_log` from the log's text; ``source`` names it in messages.
+
+    Examples
+    --------
+    >>> trace = read_log_text("time;X;Y;Z\n1000;0.1;0;0.3\n1010;0.2;0;0.3\n",
+    ...                       layout=CsvLayout("time", ("X", "Y", "Z"), "m", "ms"))
+    >>> trace.times_s.tolist(), trace.positions_mm[1].tolist()
+    ([0.0, 0.01], [200.0, 0.0, 300.0])
+    """
     lines = text.splitlines()
     if fmt == "auto" and layout is None and _is_abb_record(_first_text(lines)):
         fmt = "abb"
@@ -210,7 +218,9 @@ def _samples(lines, header_no, source, delimiter, wanted, hint) -> tuple[np.ndar
 
 def _trace(data: np.ndarray, numbers: list[int], source: str, time_scale: float,
            length_scale: float) -> Trace:
-    times = data[:, 0] * time_scale
+    # Relative to the first sample before scaling: a controller clock at
+    # 73212.504 s keeps its milliseconds.
+    times = (data[:, 0] - data[0, 0]) * time_scale
     steps = np.diff(times)
     bad = np.flatnonzero(steps <= 0)
     if bad.size:
@@ -223,13 +233,13 @@ def _trace(data: np.ndarray, numbers: list[int], source: str, time_scale: float,
     gaps = np.flatnonzero(steps > GAP_FACTOR * median)
     warnings = [
         f"{source}:{numbers[i + 1]}: gap of {steps[i]:.3f} s after t = "
-        f"{times[i] - times[0]:.3f} s ({steps[i] / median:.0f} sampling periods of "
+        f"{times[i]:.3f} s ({steps[i] / median:.0f} sampling periods of "
         f"{median * 1000:.3g} ms)"
         for i in gaps[:GAPS_LISTED].tolist()
     ]
     if gaps.size > GAPS_LISTED:
         warnings.append(f"{source}: {gaps.size - GAPS_LISTED} more gap(s)")
-    return Trace(times - times[0], data[:, 1:4] * length_scale, source, tuple(warnings))
+    return Trace(times, data[:, 1:4] * length_scale, source, tuple(warnings))
 
 
 def read_csv_lines(lines, header_no, source, layout: CsvLayout | None) -> Trace:

@@ -156,6 +156,17 @@ def simulate(plan: Plan, faults=(), seed: int = 0, period_s: float = 0.01) -> Tr
         The plan has no move or a speed that cannot be simulated.
     FaultError
         A kind given twice, or ``miss`` of a point the path does not have.
+
+    Examples
+    --------
+    >>> from robtest.plan import Plan, Waypoint
+    >>> from robtest.scene.model import ProgramSpec, SearchSpec
+    >>> plan = Plan("line", "optimal", 500.0, 500.0, ("a", "b"),
+    ...             (Waypoint("a", (0.0, 0.0, 0.0)), Waypoint("b", (500.0, 0.0, 0.0))),
+    ...             ProgramSpec(speed="v500", acceleration_mm_s2=1000.0), SearchSpec())
+    >>> trace = simulate(plan, [parse_fault("lag:0.3")])
+    >>> len(trace), round(trace.duration_s, 2)  # 1.5 s of motion, 0.3 s late
+    (181, 1.8)
     """
     return simulate_trajectory(ideal_trajectory(plan), faults, seed, period_s)
 
