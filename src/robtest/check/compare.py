@@ -4,13 +4,14 @@ Contract:
 
 - **Deviation** of a sample: its distance to the ideal path, a polyline
   (:func:`.deviation.polyline_distance`: to the nearest point of a segment,
-  not to the nearest ideal sample). Samples between the times point k-1 and
-  point k were reached belong to move k and are measured against its
-  segment; between two reached points with unreached ones in between, against
-  the segments of all the moves in between (the nearest one takes the
-  sample); before the first reached point, the moves up to it; after the
-  last, the moves after it. Per move and overall: max, mean and 95th
-  percentile (linear interpolation).
+  not to the nearest ideal sample). The samples after the closest approach
+  to point k-1, up to that to point k, belong to move k and are measured
+  against its segment (the closest sample itself goes to whichever of the
+  arriving and leaving moves it is nearer); where points in between were
+  never reached, against the segments of all the moves in between, the
+  nearest taking the sample; after the last reached point, the moves after
+  it. Per move and overall: max, mean and 95th percentile (linear
+  interpolation).
 - **Reaching a point**: the points are looked for in the plan's order, each
   after the time the previous one was reached (or, for a point never
   reached, after the last one that was). A point is reached when the trace
@@ -32,9 +33,10 @@ Contract:
 - **Verdicts**: a point passes when reached, its closest approach is within
   ``max_deviation_mm`` and ``|delay| <= max_delay_s`` (early is as wrong as
   late). The first point is where the robot stands when the program starts:
-  it is judged on reach and position only (its delay is reported). Move k (from point k-1 to point k, k >= 1) passes when every sample
-  counted to it is within ``max_deviation_mm`` and point k passes (move 1
-  also needs point 0). The execution passes when every move does.
+  it is judged on reach and position only (its delay is reported). Move k
+  (from point k-1 to point k, k >= 1) passes when every sample counted to
+  it is within ``max_deviation_mm`` and point k passes (move 1 also needs
+  point 0). The execution passes when every move does.
 """
 
 from __future__ import annotations
