@@ -436,3 +436,30 @@ def test_sampled_candidates_are_inside_and_independent_of_chunking(monkeypatch):
     assert region.contains(points).all()
     # every candidate is proved: those moves are blocked
     assert np.all(region.zone_status(a[found], b[found]) == BLOCKED)
+
+
+def test_hull_holds_the_region_and_prefilters():
+    region = ImplicitRegion(
+        Implicit(("(sqrt((x - 50)^2 + (y + 30)^2) - 300)^2 + (z - 200)^2 <= 80^2",))
+    )
+    assert np.isfinite(region.hull).all()
+    np.testing.assert_allclose(region.hull, [[-330, 430], [-410, 350], [120, 280]], atol=1e-3)
+    rng = np.random.default_rng(4)
+    p = rng.uniform(-500, 500, (20000, 3)) + [50, -30, 200]
+    inside = p[region.contains(p)]
+    assert len(inside) > 100
+    assert np.all((inside >= region.hull[:, 0]) & (inside <= region.hull[:, 1]))
+
+
+def test_empty_region_blocks_nothing():
+    region = ImplicitRegion(Implicit(("x^2 + y^2 <= -1",)))
+    assert region.hull is None
+    assert region.zone_status([[-10.0, 0, 0]], [[10.0, 0, 0]]).tolist() == [FREE]
+
+
+def test_half_space_has_an_unbounded_hull():
+    region = ImplicitRegion(Implicit(("z >= 100",)))
+    assert np.isinf(region.hull[:2]).all() and region.hull[2].tolist() == [100.0, np.inf]
+    a = np.array([[0.0, 0, 0], [0.0, 0, 0], [-1e4, 5e3, 150]])
+    b = np.array([[0.0, 0, 99], [0.0, 0, 101], [1e4, -5e3, 150]])
+    assert region.zone_status(a, b).tolist() == [FREE, BLOCKED, BLOCKED]

@@ -16,10 +16,15 @@ it" (for a workspace), and each segment gets a status code:
   :attr:`RefutationLimits.precision_mm` (a move that grazes the boundary),
   or after :attr:`RefutationLimits.max_boxes` boxes. It counts as blocked.
 
+The pre-filter clips each move to a box holding the region, the user's box
+tightened by one contraction of the inequalities over all space (for a
+bounded shape such as a torus this finds a tight box even when the user
+gives none): a move that misses it never reaches the interval solver.
+
 Both proofs are rigorous up to codac's outward rounding; the only floating
-point work outside codac is the box pre-filter, which widens the box by
-:data:`BOX_MARGIN_RELATIVE` before clipping so that it can only keep too
-much of a segment, never too little. Numpy sampling proposes points that
+point work outside codac is that clipping, which widens the box by
+:data:`BOX_MARGIN_RELATIVE` so that it can only keep too much of a segment,
+never too little. Numpy sampling proposes points that
 codac then proves inside; it never decides a status by itself.
 
 Zones are closed under refutation: a move that touches the boundary of a
@@ -112,7 +117,11 @@ class ImplicitRegion:
     ----------
     inequalities : tuple of Inequality
     box : (3, 2) float or None
-        ``[low, high]`` rows for x, y, z.
+        The user's box, ``[low, high]`` rows for x, y, z.
+    hull : (3, 2) float or None
+        A box holding the whole region (inside ``box``), found by codac at
+        compile time; bounds may be infinite; None when the region is
+        proved empty. It is the zone pre-filter.
     """
 
     def __init__(self, shape: Implicit):
@@ -146,6 +155,7 @@ class ImplicitRegion:
         self._zone_f = codac.AnalyticFunction([v], codac.vec(*zone_outputs))
         self._zone_ctc = codac.CtcInverse(self._zone_f, codac.IntervalVector(zone_closed))
         self._zone_inner = codac.IntervalVector(zone_inner)
+        self.hull = self._hull(k)
 
         # Workspace: outside is the union of "g_i >= 0" (the closure of
         # g_i > 0) and of the points where some expression is undefined
@@ -166,6 +176,29 @@ class ImplicitRegion:
                 u = codac.AnalyticFunction([v], _scalar(condition.expr.to_codac(coords), v))
                 self._space_parts.append(codac.CtcInverse(u, violated))
         self._space_ctc = codac.CtcUnion(self._space_parts)
+
+    def _hull(self, k: int) -> np.ndarray | None:
+        """A box ``(3, 2) float`` holding the whole region, or None if empty.
+
+        One contraction of all space (or of the user's box) by the
+        inequalities over ``x, y, z``: an outer enclosure, so a move that
+        misses it cannot meet the region. Bounds may be infinite (a
+        half-space); for a bounded shape they are usually tight.
+        """
+        p = codac.VectorVar(3)
+        g = [
+            ineq.nonpositive().to_codac({"x": p[0], "y": p[1], "z": p[2]})
+            for ineq in self.inequalities
+        ]
+        ctc = codac.CtcInverse(
+            codac.AnalyticFunction([p], codac.vec(*g)),
+            codac.IntervalVector([[-codac.oo, 0.0]] * k),
+        )
+        box = codac.IntervalVector(3) if self.box is None else codac.IntervalVector(self.box.tolist())
+        ctc.contract(box)
+        if box.is_empty():
+            return None
+        return np.array([[box[axis].lb(), box[axis].ub()] for axis in range(3)])
 
     # ------------------------------------------------------------ numpy side
 
@@ -282,10 +315,9 @@ class ImplicitRegion:
             FREE, BLOCKED or UNDECIDED.
         """
         a, b = _as_segments(a, b)
-        if self.box is None:
-            t_ranges = np.tile([0.0, 1.0], (len(a), 1))
-        else:
-            t_ranges = segment_box_interval(a, b, self.box)
+        if self.hull is None:  # the region is proved empty
+            return np.full(len(a), FREE, dtype=np.int8)
+        t_ranges = segment_box_interval(a, b, self.hull)
         samples = np.linspace(0.0, 1.0, SAMPLES_PER_SEGMENT)
         candidate = self._sampled_candidate(a, b, t_ranges, samples, inside=True)
         return self._statuses(
@@ -371,7 +403,7 @@ def segment_box_interval(a: np.ndarray, b: np.ndarray, box: np.ndarray) -> np.nd
     ----------
     a, b : (m, 3) float
     box : (3, 2) float
-        ``[low, high]`` rows for x, y, z.
+        ``[low, high]`` rows for x, y, z; bounds may be infinite.
 
     Returns
     -------
@@ -385,7 +417,10 @@ def segment_box_interval(a: np.ndarray, b: np.ndarray, box: np.ndarray) -> np.nd
     >>> segment_box_interval(np.array([[-1.0, 0.5, 0.5]]), np.array([[3.0, 0.5, 0.5]]), box).round(6).tolist()
     [[0.25, 0.5]]
     """
-    scale = np.max(np.abs(box)) + np.max(np.abs(a), initial=0.0) + np.max(np.abs(b), initial=0.0)
+    finite = np.abs(box[np.isfinite(box)])
+    scale = (
+        np.max(finite, initial=0.0) + np.max(np.abs(a), initial=0.0) + np.max(np.abs(b), initial=0.0)
+    )
     margin = BOX_MARGIN_RELATIVE * (1.0 + scale)
     low = box[:, 0] - margin
     high = box[:, 1] + margin
