@@ -13,8 +13,9 @@ def register(sub) -> None:
         help="run the bundled example cell end to end",
         description=(
             "Load the bundled example cell, build its reachability graph, search the trajectory "
-            "of maximum cost, and write the result file, graph file, RAPID and URScript programs "
-            f"and a picture into DIR (default ./{DEFAULT_DEMO_DIR}/)."
+            "of maximum cost, write the result file, graph file, RAPID and URScript programs "
+            f"and a picture into DIR (default ./{DEFAULT_DEMO_DIR}/), then simulate executions "
+            "with and without a fault and check them. Prints what each step did and wrote."
         ),
     )
     p.add_argument("-o", "--output-dir", metavar="DIR", default=DEFAULT_DEMO_DIR,
