@@ -67,6 +67,9 @@ def test_junit_validates_against_the_jenkins_schema(tmp_path):
     junit = tmp_path / "report.xml"
     assert main(["check", PLAN, str(log), "--junit", str(junit)]) == 1
     SCHEMA.validate(str(junit))
+    first = junit.read_bytes()
+    assert main(["check", PLAN, str(log), "--junit", str(junit)]) == 1
+    assert junit.read_bytes() == first  # no timestamp, no host: the same bytes
     root = SCHEMA.to_dict(str(junit))
     suite = root["testsuite"][0]
     assert suite["@tests"] == "4" and suite["@failures"] == "3"
@@ -107,8 +110,11 @@ def test_plot_is_deterministic_and_shows_both_paths(tmp_path):
 
 
 def test_json_report(tmp_path):
-    out = tmp_path / "report.json"
-    assert main(["check", PLAN, str(simulate_log(tmp_path, "lag:0.3")), "--json", str(out)]) == 1
+    out, again = tmp_path / "report.json", tmp_path / "again.json"
+    log = str(simulate_log(tmp_path, "lag:0.3"))
+    assert main(["check", PLAN, log, "--json", str(out)]) == 1
+    assert main(["check", PLAN, log, "--json", str(again)]) == 1
+    assert out.read_bytes() == again.read_bytes()
     data = json.loads(out.read_text())
     assert data["passed"] is False
     assert [p["delay_s"] > 0.25 for p in data["points"]] == [False, True, True, True, True]

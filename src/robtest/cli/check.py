@@ -49,8 +49,9 @@ def register(sub) -> None:
                    help="a point the log never comes this close to was not reached "
                         f"(default {REACH_RADIUS_FACTOR:g} x --max-deviation)")
     p.add_argument("--align", choices=ALIGNMENTS, default="start",
-                   help="time origin: the log's first sample (start, default) or the moment "
-                        "the robot leaves the first point (departure)")
+                   help="time origin: when the robot is first at the start point (start, "
+                        "default; samples before are not judged) or when it leaves it "
+                        "(departure: for a log recorded while it waited there)")
     p.add_argument("--junit", metavar="FILE", help="write JUnit XML here (one test per move)")
     p.add_argument("--plot", metavar="FILE",
                    help=f"write a picture here ({', '.join(PLOT_FORMATS)} by extension)")
