@@ -179,3 +179,14 @@ def test_bad_fault_and_exit_status_through_the_real_command(tmp_path):
     log = simulate_log(tmp_path, "slow:0.8")
     judged = subprocess.run(robtest + ["check", PLAN, str(log)], capture_output=True, text=True)
     assert judged.returncode == 1 and "late" in judged.stdout
+
+
+def test_a_gap_is_a_warning_not_an_error(tmp_path, capsys):
+    lines = simulate_log(tmp_path).read_text().splitlines()
+    gapped = tmp_path / "gapped.csv"
+    gapped.write_text("\n".join(lines[:51] + lines[71:]) + "\n")  # 0.2 s lost after t = 0.49 s
+    capsys.readouterr()
+    assert main(["check", PLAN, str(gapped)]) == 0
+    captured = capsys.readouterr()
+    assert f"warning: {gapped}:52: gap of 0.210 s after t = 0.490 s" in captured.err
+    assert "PASS" in captured.out
