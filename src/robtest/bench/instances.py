@@ -228,4 +228,4 @@ def scene_yaml(data: dict, comment: str | None = None) -> str:
     - {name: p1, at: [1.5, 0.0, -2.0]}
     """
     head = "".join(f"# {line}\n" for line in comment.splitlines()) if comment else ""
-    return head + yaml.dump(data, Dumper=_SceneDumper, sort_keys=False, allow_unicode=True, width=100)
+    return head + yaml.dump(data, Dumper=_SceneDumper, sort_keys=False, allow_unicode=True, width=200)
