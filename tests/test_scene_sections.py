@@ -4,16 +4,19 @@ from __future__ import annotations
 
 import pytest
 
-from robtest.emit.motion import PREDEFINED_SPEEDS_MM_S, ZONE_RADII_MM, is_predefined_speed
+from robtest.emit.motion import is_predefined_speed, speed_mm_s, zone_radius_mm
 from robtest.errors import SceneError
 from robtest.scene import scene_from_dict
 from robtest.scene.sections import SPEED_NAMES, ZONE_NAMES
 
 
-def test_speed_and_zone_names_are_those_the_emitters_know():
-    assert set(SPEED_NAMES) == set(PREDEFINED_SPEEDS_MM_S) | {"vmax"}
+def test_every_name_the_scene_accepts_converts_in_the_emitters():
+    assert len(SPEED_NAMES) == 26 and len(ZONE_NAMES) == 15  # ABB's predefined data
     assert all(is_predefined_speed(name) for name in SPEED_NAMES)
-    assert set(ZONE_NAMES) == set(ZONE_RADII_MM)
+    speeds = [speed_mm_s(name) for name in SPEED_NAMES if name != "vmax"]
+    assert speeds == sorted(speeds) and speeds[0] == 5.0 and speeds[-1] == 7000.0
+    radii = [zone_radius_mm(name) for name in ZONE_NAMES]
+    assert radii == sorted(radii) and radii[0] == 0.0 and radii[-1] == 200.0
 
 
 def program(**settings):

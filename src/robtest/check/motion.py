@@ -22,6 +22,7 @@ import numpy as np
 
 from ..errors import PlanFileError
 from ..plan import Plan
+from ..scene.program import PREDEFINED_SPEEDS_MM_S
 
 __all__ = [
     "PREDEFINED_SPEEDS_MM_S",
@@ -30,14 +31,6 @@ __all__ = [
     "ideal_trajectory",
     "trajectory_through",
 ]
-
-#: The TCP speed of each predefined RAPID speeddata ``vN``: N mm/s.
-PREDEFINED_SPEEDS_MM_S = {
-    f"v{n}": float(n)
-    for n in (5, 10, 20, 30, 40, 50, 60, 80, 100, 150, 200, 300, 400, 500, 600, 800,
-              1000, 1500, 2000, 2500, 3000, 4000, 5000, 6000, 7000)
-}
-
 
 def speed_mm_s_from_program(speed: str | float) -> float:
     """The TCP speed in mm/s of a program's ``speed`` setting.

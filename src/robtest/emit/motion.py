@@ -1,13 +1,9 @@
-"""The program section's motion vocabulary: speeds and zones in SI-like units.
+"""The program section's speeds and zones as numbers, for the emitters.
 
 Contract: the scene's ``program.speed`` is a RAPID speeddata name (``v5`` ...
 ``v7000``, ``vmax``) or a number in mm/s, and ``program.zone`` a zonedata name
-(``fine``, ``z0`` ... ``z200``): the scene format borrows RAPID's names, so
-every robot language (and the simulator) converts them here, in one place.
-Values are those of ABB's predefined data (RAPID reference manual,
-``speeddata`` and ``zonedata``): the TCP speed of ``vN`` is N mm/s and the TCP
-zone radius of ``zN`` is N mm, except ``z0`` (0.3 mm) and ``fine`` (0: a stop
-point). ``vmax`` depends on the robot, so it has no speed here.
+(``fine``, ``z0`` ... ``z200``); the tables are :mod:`robtest.scene.program`'s.
+``vmax`` depends on the robot, so it has no speed here.
 """
 
 from __future__ import annotations
@@ -15,6 +11,7 @@ from __future__ import annotations
 import math
 
 from ..errors import EmitError
+from ..scene.program import PREDEFINED_SPEEDS_MM_S, VMAX, ZONE_RADII_MM
 
 __all__ = [
     "PREDEFINED_SPEEDS_MM_S",
@@ -24,26 +21,10 @@ __all__ = [
     "is_predefined_speed",
 ]
 
-#: speeddata name -> TCP speed in mm/s (v_ori 500 deg/s, v_leax 5000 mm/s, v_reax 1000 deg/s).
-PREDEFINED_SPEEDS_MM_S: dict[str, float] = {
-    f"v{n}": float(n)
-    for n in (5, 10, 20, 30, 40, 50, 60, 80, 100, 150, 200, 300, 400, 500, 600, 800,
-              1000, 1500, 2000, 2500, 3000, 4000, 5000, 6000, 7000)
-}
-
-#: zonedata name -> TCP zone radius in mm (``fine`` is a stop point).
-ZONE_RADII_MM: dict[str, float] = {
-    "fine": 0.0,
-    "z0": 0.3,
-    **{f"z{n}": float(n) for n in (1, 5, 10, 15, 20, 30, 40, 50, 60, 80, 100, 150, 200)},
-}
-
-_VMAX = "vmax"
-
 
 def is_predefined_speed(speed) -> bool:
     """True when ``speed`` is a predefined speeddata name (``v5`` ... ``v7000`` or ``vmax``)."""
-    return isinstance(speed, str) and (speed in PREDEFINED_SPEEDS_MM_S or speed == _VMAX)
+    return isinstance(speed, str) and (speed in PREDEFINED_SPEEDS_MM_S or speed == VMAX)
 
 
 def speed_mm_s(speed) -> float:
@@ -73,7 +54,7 @@ def speed_mm_s(speed) -> float:
     if isinstance(speed, str):
         if speed in PREDEFINED_SPEEDS_MM_S:
             return PREDEFINED_SPEEDS_MM_S[speed]
-        if speed == _VMAX:
+        if speed == VMAX:
             raise EmitError(
                 "program.speed: vmax depends on the robot and has no value in mm/s; "
                 "give the speed as a number of mm/s"

@@ -16,6 +16,7 @@ import re
 
 from .fields import Field, describe, did_you_mean
 from .model import DEFAULT_ORIENTATION, CheckSpec, ProgramSpec, SearchSpec
+from .program import PREDEFINED_SPEEDS_MM_S, VMAX, ZONE_RADII_MM
 
 __all__ = [
     "parse_search",
@@ -26,16 +27,10 @@ __all__ = [
 ]
 
 #: Predefined speeddata names (TCP speed in mm/s after the ``v``), and ``vmax``.
-SPEED_NAMES = tuple(
-    f"v{n}"
-    for n in (5, 10, 20, 30, 40, 50, 60, 80, 100, 150, 200, 300, 400, 500, 600, 800,
-              1000, 1500, 2000, 2500, 3000, 4000, 5000, 6000, 7000)
-) + ("vmax",)
+SPEED_NAMES = tuple(PREDEFINED_SPEEDS_MM_S) + (VMAX,)
 
 #: Predefined zonedata names.
-ZONE_NAMES = ("fine",) + tuple(
-    f"z{n}" for n in (0, 1, 5, 10, 15, 20, 30, 40, 50, 60, 80, 100, 150, 200)
-)
+ZONE_NAMES = tuple(ZONE_RADII_MM)
 
 _IDENTIFIER = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,31}$")
 
