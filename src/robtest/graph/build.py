@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..geometry.bounds import zone_bounds
-from ..geometry.status import FREE, get_workspace_test, get_zone_test, test_method
+from ..geometry.status import BLOCKED, FREE, UNDECIDED, get_workspace_test, get_zone_test, test_method
 from ..scene.model import Scene
 from .model import Graph, ZoneStats
 
@@ -76,9 +76,9 @@ class _Tally:
 
     def add(self, codes: np.ndarray, culled: int, seconds: float) -> None:
         """Status ``codes`` of the segments tested, plus ``culled`` ones freed by bounds."""
-        # Counts indexed by status code: FREE, BLOCKED, UNDECIDED.
-        self.counts += np.bincount(codes, minlength=3)[:3]
-        self.counts[0] += culled
+        blocked = int(np.count_nonzero(codes == BLOCKED))
+        undecided = int(np.count_nonzero(codes == UNDECIDED))
+        self.counts += (len(codes) - blocked - undecided + culled, blocked, undecided)
         self.time_s += seconds
 
     def stats(self) -> ZoneStats:
