@@ -463,3 +463,24 @@ def test_half_space_has_an_unbounded_hull():
     a = np.array([[0.0, 0, 0], [0.0, 0, 0], [-1e4, 5e3, 150]])
     b = np.array([[0.0, 0, 99], [0.0, 0, 101], [1e4, -5e3, 150]])
     assert region.zone_status(a, b).tolist() == [FREE, BLOCKED, BLOCKED]
+
+
+def test_graph_counts_a_grazing_move_as_undecided_and_blocked():
+    scene = scene_from_dict(
+        {
+            "robtest": 1,
+            "workspace": {"sphere": {"center": [0, 0, 0], "radius": 1000}},
+            "zones": [{"name": "ball", "implicit": {"inequalities": ["x^2 + y^2 + z^2 <= 100^2"]}}],
+            "points": [
+                {"name": "a", "at": [-500, 100, 0]},
+                {"name": "b", "at": [700, 100, 0]},  # a -> b touches the ball
+                {"name": "c", "at": [-500, 300, 0]},
+            ],
+        }
+    )
+    graph = build_graph(scene)
+    ball = next(s for s in graph.zone_stats if s.name == "ball")
+    assert (ball.free, ball.blocked, ball.undecided) == (2, 0, 1)
+    assert graph.blockers[graph.blocked_by[0, 1]] == "ball"
+    assert graph.blockers[graph.blocked_by[1, 0]] == "ball"
+    assert graph.n_arcs == 4
