@@ -9,7 +9,7 @@ import zlib
 import numpy as np
 import pytest
 
-from robtest.geometry import implicit
+from robtest.geometry import implicit, intervals
 from robtest.geometry.implicit import (
     ImplicitRegion,
     RefutationLimits,
@@ -346,8 +346,9 @@ def test_compiled_once_per_shape():
     assert compile_region(shape) is compile_region(shape)
 
 
-def test_docstring_examples():
-    failures, tried = doctest.testmod(implicit, raise_on_error=False)[:2]
+@pytest.mark.parametrize("module", [implicit, intervals])
+def test_docstring_examples(module):
+    failures, tried = doctest.testmod(module, raise_on_error=False)[:2]
     assert tried > 0 and failures == 0
 
 

@@ -181,3 +181,12 @@ def test_robtest_graph_bad_inequality_exits_2_without_output(tmp_path):
     assert "cell.yaml:9: zones[0].implicit.inequalities[0]: col 40: expected ')', found '<='" in done.stderr
     assert "Traceback" not in done.stderr
     assert not (tmp_path / "graph.json").exists()
+
+
+def test_docstring_examples():
+    import doctest
+
+    from robtest.scene import implicit as module
+
+    failures, tried = doctest.testmod(module, raise_on_error=False)[:2]
+    assert tried > 0 and failures == 0
