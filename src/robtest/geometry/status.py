@@ -48,7 +48,7 @@ __all__ = [
     "get_workspace_test",
     "zone_status",
     "workspace_status",
-    "test_method",
+    "decision_method",
 ]
 
 FREE = np.int8(0)
@@ -283,7 +283,7 @@ def register_shape_tests(
     TEST_METHODS[shape_type] = method
 
 
-def test_method(shape) -> str:
+def decision_method(shape) -> str:
     """How the tests of ``shape``'s kind decide (default ``"closed form"``)."""
     return TEST_METHODS.get(type(shape), "closed form")
 

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..geometry.bounds import zone_bounds
-from ..geometry.status import BLOCKED, FREE, UNDECIDED, get_workspace_test, get_zone_test, test_method
+from ..geometry.status import BLOCKED, FREE, UNDECIDED, get_workspace_test, get_zone_test, decision_method
 from ..scene.model import Scene
 from .model import Graph, ZoneStats
 
@@ -140,8 +140,8 @@ def build_graph(
         bounds = zone_bounds(z.shape)
         grown = None if bounds is None else (bounds[0] - scene.clearance, bounds[1] + scene.clearance)
         tests.append(_Test(get_zone_test(z.shape), z.shape, scene.clearance, grown))
-    tallies = [_Tally("workspace", test_method(scene.workspace))]
-    tallies += [_Tally(z.name, test_method(z.shape)) for z in scene.zones]
+    tallies = [_Tally("workspace", decision_method(scene.workspace))]
+    tallies += [_Tally(z.name, decision_method(z.shape)) for z in scene.zones]
 
     blocked_by = np.full((n, n), -1, dtype=np.int32)
     for i, j in pair_blocks(n, block_pairs):
