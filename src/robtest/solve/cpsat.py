@@ -66,6 +66,12 @@ _LP_SHARE = 0.45
 #: LP solves at most (a deterministic budget).
 _LP_ROUNDS = 40
 
+#: Arcs per point in the first CP-SAT stage after the LP.
+_CORE_ARCS_PER_POINT = 5
+
+#: Share of the remaining time a CP-SAT stage before the last one may use.
+_STAGE_SHARE = 0.3
+
 #: Seconds kept for reading CP-SAT's answer after its time limit.
 _MARGIN_S = 0.05
 
@@ -79,13 +85,18 @@ class CpsatTuning:
 
     ``hint``: heuristic path as a hint (and answer when time runs out);
     ``lp``: LP bound and reduced-cost arc elimination (loop-free only);
-    ``workers``: CP-SAT workers when ``options.workers`` is None (0 lets
-    CP-SAT choose: one per core).
+    ``workers``: CP-SAT workers on the whole graph when ``options.workers``
+    is None (0 lets CP-SAT choose: one per core); ``reduced_workers`` and
+    ``reduced_parameters`` (``(name, value)`` pairs): CP-SAT workers and
+    parameters on the arcs left by the LP, a small model whose LP is tight,
+    where one LP-heavy worker measured fastest (README).
     """
 
     hint: bool = True
     lp: bool = True
     workers: int = DEFAULT_WORKERS
+    reduced_workers: int = 1
+    reduced_parameters: tuple = (("linearization_level", 2),)
 
 
 #: Every lever on: what ``robtest plan`` uses.
@@ -153,6 +164,7 @@ class _Search:
         self.best_cost = -math.inf
         self.upper = simple_bound(self.cost, options.max_visits) if n else 0.0
         self.stats: dict = {"points": n, "arcs": int(arcs.sum())}
+        self.cuts: tuple = ()
 
     # -- helpers -----------------------------------------------------------
 
@@ -210,16 +222,12 @@ class _Search:
             t = time.perf_counter()
             self.offer(heuristic_path(self.cost, opts.start, opts.end, **self.heuristic_budget()))
             self.stats["heuristic_s"] = round(time.perf_counter() - t, 6)
-        keep = self.arcs
         if self.tuning.lp and opts.max_visits == 1 and n > 2:
-            keep = self.reduce_with_lp()
-            if keep is None:  # the LP settled it
-                return self.answer_with_incumbent(self.upper)
+            return self.search_with_lp()
         if self.upper < opts.min_cost:
             return self.answer("infeasible", self.upper)
-        if self.left() <= _MARGIN_S:
-            return self.answer_with_incumbent(self.upper)
-        return self.run_cpsat(keep)
+        status, bound = self.cpsat_stage(self.arcs, self.deadline, 1.0, reduced=False)
+        return self.conclude(status, bound)
 
     def heuristic_budget(self) -> dict:
         if self.options.deterministic:
@@ -230,8 +238,16 @@ class _Search:
     def proved(self) -> bool:
         return bool(self.best_path) and self.upper - self.best_cost <= self.tolerance()
 
-    def reduce_with_lp(self) -> np.ndarray | None:
-        """LP bound; the arcs still useful, or None when nothing is left to search."""
+    def search_with_lp(self) -> Solution:
+        """LP bound, LP-guided path, then CP-SAT on ever larger sets of arcs.
+
+        Stage k searches the arcs whose reduced cost is at least ``-delta_k``
+        (about :data:`_CORE_ARCS_PER_POINT` per point first, then 4x wider
+        each time). When a stage proves its optimum and that optimum is
+        within ``delta_k`` of the LP bound, no arc left out can be in a
+        better path: the optimum is proved. The last stage uses every arc
+        that a path better than the best known one may use.
+        """
         opts = self.options
         t = time.perf_counter()
         lp = lp_bound(
@@ -239,66 +255,102 @@ class _Search:
             deadline=self.t0 + _LP_SHARE * opts.time_limit_s, max_rounds=_LP_ROUNDS,
         )
         self.upper = min(self.upper, lp.bound)
-        self.stats.update(lp_s=round(time.perf_counter() - t, 6), lp_rounds=lp.rounds, lp_cuts=lp.cuts)
+        self.stats.update(lp_s=round(time.perf_counter() - t, 6), lp_rounds=lp.rounds, lp_cuts=len(lp.cuts))
+        self.cuts = lp.cuts
         self.report(self.upper)
         if self.tuning.hint and self.left() > 0:
             self.offer(heuristic_path(self.cost, opts.start, opts.end, guide=lp.flow, **self.heuristic_budget()))
-        if self.proved() or self.upper < opts.min_cost:
+        if self.upper < opts.min_cost:
+            return self.answer("infeasible", self.upper)
+        if self.proved():
             self.stats["proved_by"] = "lp"
-            return None
-        threshold = max(self.best_cost, opts.min_cost)
-        keep = lp.useful_arcs(threshold)
-        path = np.asarray(self.best_path)
-        if path.size > 1:
-            keep[path[:-1], path[1:]] = True
-        self.stats["arcs_kept"] = int(keep.sum())
-        return keep
+            return self.answer("optimal", self.upper)
+        delta = max(
+            _core_delta(lp.reduced, _CORE_ARCS_PER_POINT * self.graph.n),
+            (self.upper - max(self.best_cost, opts.min_cost)) / 256,
+        )
+        stages = 0
+        while True:
+            threshold = max(self.best_cost, opts.min_cost)
+            final = delta >= self.upper - threshold
+            keep = lp.useful_arcs(threshold) if final else lp.useful_arcs(self.upper - delta)
+            path = np.asarray(self.best_path)
+            if path.size > 1:
+                keep[path[:-1], path[1:]] = True
+            stages += 1
+            self.stats["stages"] = stages
+            self.stats["cpsat_arcs"] = int(keep.sum())
+            if final:
+                status, bound = self.cpsat_stage(keep, self.deadline, 1.0)
+                return self.conclude(status, bound)
+            stop = time.perf_counter() + _STAGE_SHARE * max(self.left(), 0.0)
+            status, bound = self.cpsat_stage(keep, stop, _STAGE_SHARE)
+            if status is None:
+                return self.answer_with_incumbent(self.upper)
+            if status == cp_model.OPTIMAL and self.best_cost >= self.upper - delta:
+                self.stats["proved_by"] = "lp+cpsat"
+                return self.answer("feasible", min(self.upper, max(bound, self.best_cost)))
+            delta *= 4.0
 
-    def run_cpsat(self, keep: np.ndarray) -> Solution:
+    def cpsat_stage(self, keep: np.ndarray, stop: float, share: float, reduced: bool = True):
+        """CP-SAT over the arcs ``keep`` until ``stop``; (status, bound) where
+        ``bound`` holds for every trajectory using only those arcs (None
+        without one). Status None: the clock ran out before the search."""
         opts = self.options
-        n = self.graph.n
-        visits = opts.max_visits
+        if stop - time.perf_counter() <= _MARGIN_S:
+            return None, None
         t = time.perf_counter()
-        built = _build_model(self.cost, keep, opts, self.best_path, self.deadline - _MARGIN_S)
-        self.stats["build_s"] = round(time.perf_counter() - t, 6)
+        built = _build_model(self.cost, keep, opts, self.best_path, stop - _MARGIN_S, self.cuts)
+        self.stats["build_s"] = round(self.stats.get("build_s", 0.0) + time.perf_counter() - t, 6)
         if built is None:
-            return self.answer_with_incumbent(self.upper)
+            return None, None
         model, arc_vars, arc_nodes, max_moves = built
-        self.stats["cpsat_arcs"] = int(arc_vars.size)
         widen = 0.5 * max_moves * RESOLUTION
-
         solver = cp_model.CpSolver()
         p = solver.parameters
-        p.num_workers = opts.workers if opts.workers is not None else self.tuning.workers
+        tuning = self.tuning
+        workers = tuning.reduced_workers if reduced else tuning.workers
+        p.num_workers = opts.workers if opts.workers is not None else workers
         p.random_seed = opts.seed
-        p.max_time_in_seconds = max(self.left() - _MARGIN_S, 0.01)
+        for name, value in tuning.reduced_parameters if reduced else ():
+            setattr(p, name, value)
+        p.max_time_in_seconds = max(stop - time.perf_counter() - _MARGIN_S, 0.01)
         if opts.deterministic:
-            p.max_deterministic_time = DETERMINISTIC_UNITS_PER_S * opts.time_limit_s
+            p.max_deterministic_time = share * DETERMINISTIC_UNITS_PER_S * opts.time_limit_s
             p.interleave_search = True
         callback = _Progress(self, widen) if opts.on_progress is not None else None
         t = time.perf_counter()
         status = solver.solve(model, callback)
-        self.stats["cpsat_s"] = round(time.perf_counter() - t, 6)
+        self.stats["cpsat_s"] = round(self.stats.get("cpsat_s", 0.0) + time.perf_counter() - t, 6)
         self.stats["cpsat_status"] = solver.status_name(status)
         self.stats["workers"] = p.num_workers
-
+        if status not in (cp_model.OPTIMAL, cp_model.FEASIBLE, cp_model.INFEASIBLE, cp_model.UNKNOWN):
+            raise RuntimeError(f"CP-SAT rejected the model: {solver.status_name(status)}")
         if status in (cp_model.OPTIMAL, cp_model.FEASIBLE):
             values = np.array(solver.response_proto.solution, dtype=np.int64)
-            self.offer(_walk(arc_nodes[values[arc_vars] > 0], n))
-            bound = min(self.upper, solver.best_objective_bound * RESOLUTION + widen)
-            if self.best_path:
-                # OPTIMAL: nothing in the searched arcs beats the best path
-                # (by more than the rounding), and the other arcs cannot.
-                return self.answer("feasible", bound)
-            return self.answer_with_incumbent(bound)
+            self.offer(_walk(arc_nodes[values[arc_vars] > 0], self.graph.n))
+        bound = None
+        if status != cp_model.INFEASIBLE and math.isfinite(solver.best_objective_bound):
+            bound = solver.best_objective_bound * RESOLUTION + widen
+        return status, bound
+
+    def conclude(self, status, bound: float | None) -> Solution:
+        """The answer after the last CP-SAT stage, whose arcs hold every
+        trajectory better than the best known one (the others cannot be)."""
         if status == cp_model.INFEASIBLE and not self.best_path:
             return self.answer("infeasible", None)
-        if status in (cp_model.UNKNOWN, cp_model.INFEASIBLE):
-            bound = self.upper
-            if math.isfinite(solver.best_objective_bound) and status == cp_model.UNKNOWN:
-                bound = min(bound, solver.best_objective_bound * RESOLUTION + widen)
-            return self.answer_with_incumbent(bound)
-        raise RuntimeError(f"CP-SAT rejected the model: {solver.status_name(status)}")
+        if status == cp_model.INFEASIBLE:
+            bound = self.best_cost  # nothing in the searched arcs meets the best cost
+        upper = self.upper if bound is None else min(self.upper, bound)
+        return self.answer_with_incumbent(upper)
+
+
+def _core_delta(reduced: np.ndarray, arcs: int) -> float:
+    """The reduced-cost depth that lets about ``arcs`` arcs into the first stage."""
+    values = reduced[np.isfinite(reduced)]
+    if values.size <= arcs:
+        return math.inf
+    return float(np.partition(-values, arcs)[arcs])
 
 
 class _Progress(cp_model.CpSolverSolutionCallback):
@@ -317,8 +369,11 @@ class _Progress(cp_model.CpSolverSolutionCallback):
         s.options.on_progress(Progress(s.elapsed(), best, max(bound, best)))
 
 
-def _build_model(cost, keep, options: SearchOptions, hint, build_deadline):
+def _build_model(cost, keep, options: SearchOptions, hint, build_deadline, cuts=()):
     """The circuit model over the arcs ``keep``; None when the clock ran out.
+
+    ``cuts`` (loop-free only) are the LP's subtour cuts ``(members, k)``,
+    added as linear constraints so that CP-SAT's own LP starts as tight.
 
     Returns
     -------
@@ -361,10 +416,13 @@ def _build_model(cost, keep, options: SearchOptions, hint, build_deadline):
         if visits > 1:
             model.add_at_most_one(copies)
     loops = []
+    visited = []
     for i in range(n):
         previous = None
         for c in range(visits):
             used = model.new_bool_var("")
+            if c == 0:
+                visited.append(used)
             loops.append((node(i, c), node(i, c), ~used))
             if previous is not None:
                 model.add_implication(used, previous)
@@ -379,6 +437,11 @@ def _build_model(cost, keep, options: SearchOptions, hint, build_deadline):
     arc_vars = np.array([lit.index for _, _, lit in circuit], dtype=np.int64)
     arc_nodes = np.array([(u, v) for u, v, _ in circuit], dtype=np.int64).reshape(-1, 2)
     model.add_circuit(circuit + loops)
+    for members, k in cuts:
+        inside = np.flatnonzero(members[a] & members[b])
+        others = [visited[i] for i in np.flatnonzero(members) if i != k]
+        if inside.size:
+            model.add(sum(lits[q] for q in inside.tolist()) <= sum(others))
     objective = cp_model.LinearExpr.weighted_sum(lits, coeffs)
     model.maximize(objective)
     max_moves = min(pairs, n * visits - 1)

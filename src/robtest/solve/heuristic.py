@@ -97,7 +97,7 @@ def heuristic_path(
     >>> import numpy as np
     >>> c = np.array([[np.nan, 1.0, 5.0], [1.0, np.nan, 2.0], [5.0, 2.0, np.nan]])
     >>> heuristic_path(c)
-    (1, 0, 2)
+    (0, 2, 1)
     """
     n = cost.shape[0]
     if n == 0:

@@ -56,7 +56,7 @@ class LpBound:
     reduced: np.ndarray
     flow: np.ndarray
     rounds: int
-    cuts: int
+    cuts: tuple
     columns: int
 
     def useful_arcs(self, threshold: float) -> np.ndarray:
@@ -147,10 +147,10 @@ def lp_bound(
     if best is None:
         bound = simple_bound(cost)
         reduced = np.where(arcs, 0.0, np.nan)
-        return LpBound(bound, reduced, np.zeros((n, n)), rounds, len(cuts), int(columns.sum()))
+        return LpBound(bound, reduced, np.zeros((n, n)), rounds, tuple(cuts), int(columns.sum()))
     bound, reduced, flow = best
     reduced = np.where(arcs, reduced, np.nan)
-    return LpBound(float(bound), reduced, flow, rounds, len(cuts), int(columns.sum()))
+    return LpBound(float(bound), reduced, flow, rounds, tuple(cuts), int(columns.sum()))
 
 
 def _first_columns(c: np.ndarray, arcs: np.ndarray) -> np.ndarray:

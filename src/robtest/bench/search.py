@@ -1,0 +1,283 @@
+"""``robtest bench search``: trajectory search speed on the paper's kind of instance.
+
+Contract: for each size and seed, one graph of
+:func:`robtest.bench.instances.paper_scene` (points uniform in a sphere
+outside the robot's cylinder, distance costs, free ends) is searched by each
+method with the same time limit:
+
+- ``ours``: :func:`robtest.solve.cpsat.solve_cpsat` with every lever
+  (heuristic hint, LP bound and reduced-cost arc elimination, 8 workers);
+- ``plain-8``: the plain circuit model with no help and 8 workers, the
+  baseline every ratio is taken against;
+- ``plain-default``: the plain model with CP-SAT's default workers (one
+  per core);
+- ``dfs``: the paper's revised DFS (:func:`robtest.solve.dfs.solve_dfs`).
+
+Every run happens in a fresh child process, one after the other (CP-SAT
+uses every core itself), so that each run's peak memory is its own; its
+answer is checked with :func:`robtest.solve.validate.check_solution`. The
+report is a Markdown table per size: the median time to a proof when every
+seed was proved, else the median gap at the time limit and how many seeds
+were proved, and the speed-up against ``plain-8`` measured in the same run
+(a ">=" when the baseline did not finish: its unfinished runs count as the
+time limit). Timings on a shared machine are noisy: compare the columns of
+one run, not runs of different days.
+"""
+
+from __future__ import annotations
+
+import argparse
+import multiprocessing
+import os
+import resource
+import statistics
+import time
+from dataclasses import dataclass
+
+from ..errors import RobtestError
+from ..io import json_text, write_outputs
+
+__all__ = ["METHODS", "SearchBenchConfig", "QUICK", "add_arguments", "run", "run_benchmark", "report"]
+
+#: Method name -> one line of description, in the table's column order.
+METHODS = {
+    "ours": "CP-SAT with heuristic hint, LP reduced-cost arc elimination, 8 workers",
+    "plain-8": "plain circuit model, no help, 8 workers",
+    "plain-default": "plain circuit model, CP-SAT's default workers (one per core)",
+    "dfs": "the paper's revised DFS",
+}
+
+#: The method every ratio is taken against.
+BASELINE = "plain-8"
+
+
+@dataclass(frozen=True)
+class SearchBenchConfig:
+    """What to run: sizes, seeds 1..``seeds``, time limit per search, methods."""
+
+    sizes: tuple[int, ...] = (15, 50, 100, 200, 300, 1000)
+    seeds: int = 3
+    time_limit_s: float = 60.0
+    methods: tuple[str, ...] = tuple(METHODS)
+
+
+#: ``--quick``: a minute or so.
+QUICK = SearchBenchConfig(sizes=(15, 50), seeds=2, time_limit_s=5.0)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--sizes", metavar="N,N,...",
+                        help="numbers of points (default 15,50,100,200,300,1000)")
+    parser.add_argument("--seeds", type=int, metavar="K", help="seeds 1..K per size (default 3)")
+    parser.add_argument("--time-limit", type=float, metavar="S",
+                        help="time limit of each search, seconds (default 60)")
+    parser.add_argument("--methods", metavar="M,M,...",
+                        help=f"methods among {', '.join(METHODS)} (default all)")
+    parser.add_argument("--quick", action="store_true",
+                        help="sizes 15,50, 2 seeds, 5 s (about a minute)")
+    parser.add_argument("--json", metavar="FILE", help="also write every run as JSON")
+
+
+def config_from_args(args: argparse.Namespace) -> SearchBenchConfig:
+    """The configuration the command line asks for; RobtestError on bad values."""
+    base = QUICK if args.quick else SearchBenchConfig()
+    sizes = base.sizes
+    if args.sizes:
+        try:
+            sizes = tuple(int(s) for s in args.sizes.split(",") if s.strip())
+        except ValueError:
+            raise RobtestError(f"--sizes: expected numbers like 15,50,100, got {args.sizes!r}") from None
+        if not sizes or min(sizes) < 2:
+            raise RobtestError(f"--sizes: every size must be >= 2, got {args.sizes!r}")
+    seeds = base.seeds if args.seeds is None else args.seeds
+    if seeds < 1:
+        raise RobtestError(f"--seeds: must be >= 1, got {seeds}")
+    limit = base.time_limit_s if args.time_limit is None else args.time_limit
+    if not limit > 0:
+        raise RobtestError(f"--time-limit: must be > 0, got {limit}")
+    methods = base.methods
+    if args.methods:
+        methods = tuple(m.strip() for m in args.methods.split(",") if m.strip())
+        unknown = [m for m in methods if m not in METHODS]
+        if unknown or not methods:
+            raise RobtestError(f"--methods: unknown {', '.join(unknown) or '(none)'}; known: {', '.join(METHODS)}")
+    return SearchBenchConfig(sizes, seeds, limit, methods)
+
+
+def run(args: argparse.Namespace) -> int:
+    config = config_from_args(args)
+    result = run_benchmark(config, on_run=_print_run)
+    print(report(result))
+    if args.json:
+        write_outputs({args.json: json_text(result)})
+    return 0
+
+
+def _print_run(record: dict) -> None:
+    gap = record["gap"]
+    print(
+        f"  n={record['size']:<5} seed={record['seed']} {record['method']:<14} "
+        f"{record['status']:<10} {record['time_s']:8.2f} s  gap {100 * gap:.4f}%"
+        if gap is not None else
+        f"  n={record['size']:<5} seed={record['seed']} {record['method']:<14} "
+        f"{record['status']:<10} {record['time_s']:8.2f} s",
+        flush=True,
+    )
+
+
+def run_benchmark(config: SearchBenchConfig, on_run=None) -> dict:
+    """Every (size, seed, method) run, each in its own process.
+
+    Returns
+    -------
+    dict
+        ``config``, ``machine`` (cores, load before and after) and ``runs``:
+        one record per run with status, cost, bound, gap, wall time,
+        the child's peak memory and the solver's stats.
+    """
+    from .paper import environment
+
+    context = multiprocessing.get_context("spawn")
+    load_before = os.getloadavg()
+    runs = []
+    for size in config.sizes:
+        for seed in range(1, config.seeds + 1):
+            graph, density = _instance(size, seed)
+            for method in config.methods:
+                with context.Pool(1) as pool:
+                    record = pool.apply(_timed_run, (graph, method, config.time_limit_s))
+                record.update(size=size, seed=seed, method=method, density=round(density, 4))
+                runs.append(record)
+                if on_run is not None:
+                    on_run(record)
+    return {
+        "config": {
+            "sizes": list(config.sizes),
+            "seeds": config.seeds,
+            "time_limit_s": config.time_limit_s,
+            "methods": list(config.methods),
+        },
+        "machine": {
+            **environment(),
+            "load_before": [round(v, 2) for v in load_before],
+            "load_after": [round(v, 2) for v in os.getloadavg()],
+        },
+        "runs": runs,
+    }
+
+
+def _instance(size: int, seed: int):
+    from ..graph.build import build_graph
+    from ..scene.load import scene_from_dict
+    from .instances import paper_scene
+
+    scene = scene_from_dict(paper_scene(size, seed), source=f"paper-{size}-{seed}")
+    graph = build_graph(scene)
+    return graph, graph.density
+
+
+def _timed_run(graph, method: str, time_limit_s: float) -> dict:
+    """One search in this (child) process; its answer checked by the validator."""
+    from ..solve import SearchOptions, get_solver
+    from ..solve.cpsat import OURS, PLAIN, CpsatTuning, solve_cpsat
+    from ..solve.validate import check_solution
+
+    solvers = {
+        "ours": lambda g, o: solve_cpsat(g, o, OURS),
+        "plain-8": lambda g, o: solve_cpsat(g, o, PLAIN),
+        "plain-default": lambda g, o: solve_cpsat(g, o, CpsatTuning(hint=False, lp=False, workers=0)),
+        "dfs": get_solver("dfs"),
+    }
+    options = SearchOptions(time_limit_s=time_limit_s)
+    began = time.perf_counter()
+    solution = solvers[method](graph, options)
+    elapsed = time.perf_counter() - began
+    check_solution(graph, options, solution)
+    gap = None
+    if solution.cost is not None and solution.bound is not None:
+        gap = max(0.0, (solution.bound - solution.cost) / solution.bound) if solution.bound > 0 else 0.0
+    return {
+        "status": solution.status,
+        "cost": solution.cost,
+        "bound": solution.bound,
+        "gap": gap,
+        "time_s": round(elapsed, 4),
+        "peak_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1),
+        "stats": {k: v for k, v in solution.stats.items() if isinstance(v, (int, float, str))},
+    }
+
+
+def summary(runs: list[dict], size: int, method: str, time_limit_s: float) -> dict | None:
+    """Median time to proof (all proved) or median gap, for one table cell."""
+    mine = [r for r in runs if r["size"] == size and r["method"] == method]
+    if not mine:
+        return None
+    proved = [r for r in mine if r["status"] == "optimal"]
+    capped = [r["time_s"] if r["status"] == "optimal" else max(r["time_s"], time_limit_s) for r in mine]
+    gaps = [r["gap"] if r["gap"] is not None else 1.0 for r in mine]
+    return {
+        "runs": len(mine),
+        "proved": len(proved),
+        "median_time_s": statistics.median(capped),
+        "median_gap": statistics.median(gaps),
+        "peak_rss_mb": max(r["peak_rss_mb"] for r in mine),
+    }
+
+
+def report(result: dict) -> str:
+    """The Markdown table (one row per size), ready for the README."""
+    config = result["config"]
+    runs = result["runs"]
+    limit = config["time_limit_s"]
+    methods = config["methods"]
+    head = ["points", "density"] + methods
+    if BASELINE in methods:
+        head += [f"{m} vs {BASELINE}" for m in methods if m != BASELINE]
+    lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
+    for size in config["sizes"]:
+        rows = [r for r in runs if r["size"] == size]
+        if not rows:
+            continue
+        density = statistics.median(r["density"] for r in rows)
+        cells = [str(size), f"{density:.2f}"]
+        sums = {m: summary(runs, size, m, limit) for m in methods}
+        cells += [_cell(sums[m]) for m in methods]
+        if BASELINE in methods:
+            cells += [_ratio(sums[m], sums[BASELINE]) for m in methods if m != BASELINE]
+        lines.append("| " + " | ".join(cells) + " |")
+    machine = result["machine"]
+    notes = [
+        "",
+        f"Median over seeds 1..{config['seeds']} of the time to a proof (all seeds proved), "
+        f"else the median gap (bound - cost) / bound at the {limit:g} s limit with the "
+        "number of seeds proved. Ratios: the baseline's median time over the method's, "
+        "\">=\" when the baseline did not prove every seed (its unfinished runs count "
+        "as the time limit).",
+        f"Machine: {machine.get('cpu')}, {machine.get('cores')} cores, load average "
+        f"{machine['load_before'][0]:.1f} before and {machine['load_after'][0]:.1f} after; "
+        f"OR-Tools {machine.get('ortools')}, Python {machine.get('python')}. "
+        f"Peak memory of one run: {max(r['peak_rss_mb'] for r in runs):.0f} MB.",
+    ]
+    return "\n".join(lines + notes)
+
+
+def _cell(s: dict | None) -> str:
+    if s is None:
+        return ""
+    if s["proved"] == s["runs"]:
+        return _seconds(s["median_time_s"])
+    return f"gap {100 * s['median_gap']:.3g}% ({s['proved']}/{s['runs']} proved)"
+
+
+def _seconds(t: float) -> str:
+    return f"{t:.3f} s" if t < 1 else f"{t:.2f} s" if t < 10 else f"{t:.1f} s"
+
+
+def _ratio(mine: dict | None, base: dict | None) -> str:
+    if mine is None or base is None or mine["proved"] < mine["runs"]:
+        if mine and base and mine["proved"] < mine["runs"] and base["proved"] < base["runs"]:
+            if mine["median_gap"] > 0:
+                return f"gap x{base['median_gap'] / mine['median_gap']:.3g} smaller"
+        return "-"
+    prefix = "" if base["proved"] == base["runs"] else ">= "
+    return f"{prefix}x{base['median_time_s'] / max(mine['median_time_s'], 1e-6):.3g}"

@@ -1,0 +1,193 @@
+"""The CP-SAT solver: model semantics on handmade graphs, every lever against
+brute force, honest statuses, determinism and the time contract."""
+
+import time
+
+import numpy as np
+import pytest
+
+from oracle import best_by_enumeration, best_loop_free_cost, graph_from_costs, random_graph
+from robtest.errors import InfeasibleError
+from robtest.solve.cpsat import OURS, PLAIN, CpsatTuning, solve_cpsat
+from robtest.solve.model import SearchOptions
+from robtest.solve.validate import check_solution, cost_tolerance
+
+NAN = np.nan
+
+#: Every combination of levers that changes the code path.
+TUNINGS = {
+    "ours": OURS,
+    "plain": PLAIN,
+    "hint-only": CpsatTuning(lp=False),
+    "lp-8-workers": CpsatTuning(reduced_workers=8, reduced_parameters=()),
+}
+
+
+def solve(cost, tuning=OURS, **options):
+    graph = graph_from_costs(np.array(cost, dtype=float))
+    opts = SearchOptions(time_limit_s=20.0, **options)
+    solution = solve_cpsat(graph, opts, tuning)
+    check_solution(graph, opts, solution)
+    return solution
+
+
+TRIANGLE = [[NAN, 1.0, 5.0], [1.0, NAN, 2.0], [5.0, 2.0, NAN]]
+
+
+@pytest.mark.parametrize("name", TUNINGS)
+def test_triangle_optimum(name):
+    s = solve(TRIANGLE, TUNINGS[name])
+    assert s.status == "optimal"
+    assert s.cost == pytest.approx(7.0)
+    assert s.path in ((0, 2, 1), (1, 2, 0))
+    assert s.bound >= s.cost
+
+
+@pytest.mark.parametrize("name", TUNINGS)
+def test_min_cost_reachable_and_not(name):
+    assert solve(TRIANGLE, TUNINGS[name], min_cost=6.9).status == "optimal"
+    s = solve(TRIANGLE, TUNINGS[name], min_cost=7.1)
+    assert s.status == "infeasible"
+    assert s.path == () and s.cost is None
+
+
+@pytest.mark.parametrize("name", TUNINGS)
+def test_fixed_start_and_end(name):
+    s = solve(TRIANGLE, TUNINGS[name], start=0, end=1)
+    assert s.status == "optimal"
+    assert s.path == (0, 2, 1)
+    s = solve(TRIANGLE, TUNINGS[name], start=1)
+    assert s.path == (1, 2, 0) and s.cost == pytest.approx(7.0)
+
+
+def test_end_unreachable_from_start_is_infeasible():
+    cost = [[NAN, 3.0, NAN], [NAN, NAN, NAN], [4.0, NAN, NAN]]  # 2 -> 0 -> 1, nothing into 2
+    for tuning in TUNINGS.values():
+        assert solve(cost, tuning, start=0, end=2).status == "infeasible"
+        s = solve(cost, tuning, end=1)
+        assert s.path == (2, 0, 1) and s.cost == pytest.approx(7.0)
+
+
+@pytest.mark.parametrize("visits", [1, 2])
+def test_start_equal_end(visits):
+    cost = [[NAN, 4.0, 1.0], [3.0, NAN, 2.0], [1.0, 2.0, NAN]]
+    s = solve(cost, start=0, end=0, max_visits=visits)
+    assert s.status == "optimal"
+    if visits == 1:
+        assert s.path == (0,) and s.cost == 0.0
+    else:
+        # closed trail through 0 twice: 0 -> 1 -> 2 -> 0 (7) or 0 -> 1 -> 0 (7) ...
+        assert s.path[0] == s.path[-1] == 0
+        assert s.cost == pytest.approx(best_by_enumeration(np.array(cost), 0, 0, 0.0, 2)[0])
+
+
+def test_two_visits_use_a_move_back_but_never_a_move_twice():
+    # a <-> b is worth 10 each way; with K = 2 the trail a b a c (or b a b ...) wins
+    cost = [[NAN, 10.0, 1.0], [10.0, NAN, NAN], [NAN, NAN, NAN]]
+    one = solve(cost, max_visits=1)
+    two = solve(cost, max_visits=2)
+    assert one.cost == pytest.approx(11.0)
+    assert two.cost == pytest.approx(21.0)
+    assert two.path == (0, 1, 0, 2)
+    assert two.cost == pytest.approx(best_by_enumeration(np.array(cost), max_visits=2)[0])
+
+
+def test_asymmetric_costs_pick_the_better_direction():
+    s = solve([[NAN, 5.0], [1.0, NAN]])
+    assert s.path == (0, 1) and s.cost == pytest.approx(5.0)
+
+
+def test_isolated_point_and_negative_costs():
+    # point 2 has no arc at all; every move costs less than nothing
+    s = solve([[NAN, -1.0, NAN], [-2.0, NAN, NAN], [NAN, NAN, NAN]])
+    assert s.status == "optimal" and s.cost == 0.0 and len(s.path) == 1
+    # with fixed distinct ends a costly move is the only trajectory; min_cost 0 rules it out
+    assert solve([[NAN, -1.0], [NAN, NAN]], start=0, end=1).status == "infeasible"
+    s = solve([[NAN, -1.0], [NAN, NAN]], start=0, end=1, min_cost=-5)
+    assert s.status == "optimal" and s.cost == pytest.approx(-1.0)
+
+
+def test_bad_options_raise_located_errors():
+    g = graph_from_costs(np.array(TRIANGLE))
+    with pytest.raises(InfeasibleError, match="search.start: point index 7"):
+        solve_cpsat(g, SearchOptions(start=7))
+    with pytest.raises(InfeasibleError, match="max_visits: must be >= 1"):
+        solve_cpsat(g, SearchOptions(max_visits=0))
+
+
+@pytest.mark.parametrize("seed", range(12))
+@pytest.mark.parametrize("name", TUNINGS)
+def test_every_lever_matches_held_karp(name, seed):
+    rng = np.random.default_rng(500 + seed)
+    n = int(rng.integers(5, 12))
+    graph = random_graph(rng, n, float(rng.uniform(0.4, 0.95)), symmetric=seed % 2 == 0,
+                         integer_costs=seed % 3 == 0)
+    start = int(rng.integers(n)) if seed % 4 == 1 else None
+    end = int(rng.integers(n)) if seed % 4 == 2 else None
+    options = SearchOptions(start=start, end=end, time_limit_s=30.0)
+    s = solve_cpsat(graph, options, TUNINGS[name])
+    cost = check_solution(graph, options, s)
+    expected = best_loop_free_cost(graph.cost, start, end)
+    assert s.status == "optimal"
+    assert cost == pytest.approx(expected, abs=cost_tolerance(2 * n))
+    assert s.bound >= expected - cost_tolerance(2 * n)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_two_visits_match_enumeration(seed):
+    rng = np.random.default_rng(900 + seed)
+    graph = random_graph(rng, 5, 0.6, symmetric=seed % 2 == 0)
+    options = SearchOptions(max_visits=2, time_limit_s=30.0)
+    s = solve_cpsat(graph, options)
+    cost = check_solution(graph, options, s)
+    best = best_by_enumeration(graph.cost, max_visits=2)
+    assert s.status == "optimal"
+    assert cost == pytest.approx(best[0], abs=cost_tolerance(10))
+
+
+def paper_graph(n, seed):
+    from robtest.bench.instances import paper_scene
+    from robtest.graph.build import build_graph
+    from robtest.scene.load import scene_from_dict
+
+    return build_graph(scene_from_dict(paper_scene(n, seed), source="test"))
+
+
+def test_deterministic_mode_gives_the_same_answer_twice():
+    graph = paper_graph(60, 4)
+    options = SearchOptions(time_limit_s=2.0, deterministic=True)
+    first = solve_cpsat(graph, options)
+    second = solve_cpsat(graph, options)
+    check_solution(graph, options, first)
+    assert (first.status, first.path, first.cost, first.bound) == (
+        second.status, second.path, second.cost, second.bound)
+
+
+def test_progress_reports_never_claim_a_bound_below_the_cost():
+    graph = paper_graph(40, 2)
+    seen = []
+    s = solve_cpsat(graph, SearchOptions(time_limit_s=5.0, on_progress=seen.append))
+    assert seen, "no progress was reported"
+    for p in seen:
+        assert p.elapsed_s >= 0
+        if p.cost is not None and p.bound is not None:
+            assert p.bound >= p.cost - cost_tolerance(graph.n)
+    assert s.bound <= min(p.bound for p in seen if p.bound is not None) + cost_tolerance(graph.n)
+
+
+@pytest.mark.parametrize("n, limit", [(300, 3.0), (1000, 2.0)])
+def test_time_contract_is_kept_end_to_end(n, limit):
+    from robtest.bench.instances import random_scene
+    from robtest.graph.build import build_graph
+    from robtest.scene.load import scene_from_dict
+
+    graph = build_graph(scene_from_dict(random_scene(n, 6, seed=3), source="test"))
+    options = SearchOptions(time_limit_s=limit)
+    began = time.perf_counter()
+    s = solve_cpsat(graph, options)
+    elapsed = time.perf_counter() - began
+    # start-up (imports, first CP-SAT call) and the answer's assembly: half a second
+    assert elapsed <= limit + 0.5, s.stats
+    assert s.status in ("feasible", "optimal")
+    cost = check_solution(graph, options, s)
+    assert s.bound >= cost
