@@ -18,8 +18,40 @@ __all__ = ["write_outputs", "json_text", "read_json"]
 
 
 def json_text(data) -> str:
-    """``data`` as stable, indented JSON text ending in a newline."""
-    return json.dumps(data, indent=2, ensure_ascii=False, allow_nan=False) + "\n"
+    """``data`` as stable, indented JSON text ending in a newline.
+
+    A list of plain values (a position, an arc ``[from, to, cost]``) stays on
+    one line, so that a graph of a million arcs is a million short lines.
+
+    Examples
+    --------
+    >>> print(json_text({"arcs": [["a", "b", 1.5]], "n": 2}), end="")
+    {
+      "arcs": [
+        ["a", "b", 1.5]
+      ],
+      "n": 2
+    }
+    """
+    return _json_lines(data, "") + "\n"
+
+
+def _json_lines(value, indent: str) -> str:
+    inner = indent + "  "
+    if isinstance(value, dict):
+        if not value:
+            return "{}"
+        items = (f"{inner}{_scalar(str(k))}: {_json_lines(v, inner)}" for k, v in value.items())
+        return "{\n" + ",\n".join(items) + f"\n{indent}}}"
+    if isinstance(value, (list, tuple)):
+        if all(not isinstance(v, (dict, list, tuple)) for v in value):
+            return _scalar(value)
+        items = (inner + _json_lines(v, inner) for v in value)
+        return "[\n" + ",\n".join(items) + f"\n{indent}]"
+    return _scalar(value)
+
+
+_scalar = json.JSONEncoder(ensure_ascii=False, allow_nan=False, separators=(", ", ": ")).encode
 
 
 def read_json(path: str | Path, error=OutputError) -> dict:

@@ -13,9 +13,6 @@ from __future__ import annotations
 import io
 
 import numpy as np
-from matplotlib import rc_context
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
 from .compare import CheckReport
 
@@ -48,6 +45,11 @@ def check_plot(report: CheckReport, points_mm: np.ndarray, fmt: str = "png") -> 
     """
     if fmt not in PLOT_FORMATS:
         raise ValueError(f"plot format must be one of {PLOT_FORMATS}, got {fmt!r}")
+    # matplotlib costs a few tenths of a second to import: only when drawing.
+    from matplotlib import rc_context
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=(12.0, 5.0), dpi=100)
     FigureCanvasAgg(fig)
     path_ax = fig.add_subplot(1, 2, 1, projection="3d")

@@ -87,16 +87,14 @@ class Graph:
 
     def to_dict(self) -> dict:
         """The graph file of the contract (``robtest graph --json``)."""
-        arcs = []
-        blocked = []
-        names = self.names
-        for i in range(self.n):
-            for j in range(self.n):
-                if i == j:
-                    continue
-                code = int(self.blocked_by[i, j])
-                if code < 0:
-                    arcs.append([names[i], names[j], round(float(self.cost[i, j]), 6)])
-                else:
-                    blocked.append([names[i], names[j], self.blockers[code]])
-        return {"robtest": 1, "points": list(names), "arcs": arcs, "blocked": blocked}
+        names = list(self.names)
+        off = ~np.eye(self.n, dtype=bool)
+        ai, aj = np.nonzero(self.arcs & off)  # row-major: the order of the pairs
+        costs = np.round(self.cost[ai, aj], 6).tolist()
+        arcs = [[names[i], names[j], c] for i, j, c in zip(ai.tolist(), aj.tolist(), costs)]
+        bi, bj = np.nonzero(~self.arcs & off)
+        codes = self.blocked_by[bi, bj].tolist()
+        blocked = [
+            [names[i], names[j], self.blockers[k]] for i, j, k in zip(bi.tolist(), bj.tolist(), codes)
+        ]
+        return {"robtest": 1, "points": names, "arcs": arcs, "blocked": blocked}
