@@ -22,7 +22,7 @@ def test_json_text_round_trips_and_keeps_flat_lists_on_one_line():
     assert json.loads(text) == data
     lines = text.splitlines()
     assert sum(line.strip().startswith('["a"') for line in lines) == 5
-    assert '      "at": [1, 2.5, -3]' in lines
+    assert '        "at": [1, 2.5, -3]' in lines
     assert text.endswith("}\n")
 
 
