@@ -72,6 +72,13 @@ _CORE_ARCS_PER_POINT = 5
 #: Share of the remaining time a CP-SAT stage before the last one may use.
 _STAGE_SHARE = 0.3
 
+#: The last stage restarts, on the arcs a better path leaves, once a path
+#: is found that leaves at most this share of its arcs.
+_RESTART_SHRINK = 0.7
+
+#: Status of a stage stopped for such a restart.
+_RESTART = "restart"
+
 #: Seconds kept for reading CP-SAT's answer after its time limit.
 _MARGIN_S = 0.05
 
@@ -164,7 +171,7 @@ class _Search:
         self.best_cost = -math.inf
         self.upper = simple_bound(self.cost, options.max_visits) if n else 0.0
         self.stats: dict = {"points": n, "arcs": int(arcs.sum())}
-        self.cuts: tuple = ()
+        self.used_units = 0.0  # CP-SAT deterministic time spent so far
 
     # -- helpers -----------------------------------------------------------
 
@@ -253,10 +260,10 @@ class _Search:
         lp = lp_bound(
             self.cost, opts.start, opts.end,
             deadline=self.t0 + _LP_SHARE * opts.time_limit_s, max_rounds=_LP_ROUNDS,
+            deterministic=opts.deterministic,
         )
         self.upper = min(self.upper, lp.bound)
         self.stats.update(lp_s=round(time.perf_counter() - t, 6), lp_rounds=lp.rounds, lp_cuts=len(lp.cuts))
-        self.cuts = lp.cuts
         self.report(self.upper)
         if self.tuning.hint and self.left() > 0:
             self.offer(heuristic_path(self.cost, opts.start, opts.end, guide=lp.flow, **self.heuristic_budget()))
@@ -265,6 +272,9 @@ class _Search:
         if self.proved():
             self.stats["proved_by"] = "lp"
             return self.answer("optimal", self.upper)
+        if not lp.solved:
+            status, bound = self.cpsat_stage(self.arcs, self.deadline, 1.0, reduced=False)
+            return self.conclude(status, bound)
         delta = max(
             _core_delta(lp.reduced, _CORE_ARCS_PER_POINT * self.graph.n),
             (self.upper - max(self.best_cost, opts.min_cost)) / 256,
@@ -281,7 +291,12 @@ class _Search:
             self.stats["stages"] = stages
             self.stats["cpsat_arcs"] = int(keep.sum())
             if final:
-                status, bound = self.cpsat_stage(keep, self.deadline, 1.0)
+                # Restart on fewer arcs once a better path would shrink them enough.
+                value = lp.bound + np.minimum(lp.reduced[np.isfinite(lp.reduced)], 0.0)
+                level = float(np.sort(value)[::-1][int(_RESTART_SHRINK * keep.sum())])
+                status, bound = self.cpsat_stage(keep, self.deadline, 1.0, restart_above=level)
+                if status == _RESTART:
+                    continue
                 return self.conclude(status, bound)
             stop = time.perf_counter() + _STAGE_SHARE * max(self.left(), 0.0)
             status, bound = self.cpsat_stage(keep, stop, _STAGE_SHARE)
@@ -292,15 +307,20 @@ class _Search:
                 return self.answer("feasible", min(self.upper, max(bound, self.best_cost)))
             delta *= 4.0
 
-    def cpsat_stage(self, keep: np.ndarray, stop: float, share: float, reduced: bool = True):
+    def cpsat_stage(
+        self, keep: np.ndarray, stop: float, share: float, reduced: bool = True,
+        restart_above: float | None = None,
+    ):
         """CP-SAT over the arcs ``keep`` until ``stop``; (status, bound) where
         ``bound`` holds for every trajectory using only those arcs (None
-        without one). Status None: the clock ran out before the search."""
+        without one). Status None: the clock ran out before the search;
+        :data:`_RESTART`: stopped at a path costing more than ``restart_above``.
+        """
         opts = self.options
         if stop - time.perf_counter() <= _MARGIN_S:
             return None, None
         t = time.perf_counter()
-        built = _build_model(self.cost, keep, opts, self.best_path, stop - _MARGIN_S, self.cuts)
+        built = _build_model(self.cost, keep, opts, self.best_path, stop - _MARGIN_S)
         self.stats["build_s"] = round(self.stats.get("build_s", 0.0) + time.perf_counter() - t, 6)
         if built is None:
             return None, None
@@ -316,11 +336,13 @@ class _Search:
             setattr(p, name, value)
         p.max_time_in_seconds = max(stop - time.perf_counter() - _MARGIN_S, 0.01)
         if opts.deterministic:
-            p.max_deterministic_time = share * DETERMINISTIC_UNITS_PER_S * opts.time_limit_s
+            budget = DETERMINISTIC_UNITS_PER_S * opts.time_limit_s
+            p.max_deterministic_time = max(min(share * budget, budget - self.used_units), 1e-3)
             p.interleave_search = True
-        callback = _Progress(self, widen) if opts.on_progress is not None else None
+        watch = _Watch(self, widen, restart_above)
         t = time.perf_counter()
-        status = solver.solve(model, callback)
+        status = solver.solve(model, watch)
+        self.used_units += solver.deterministic_time
         self.stats["cpsat_s"] = round(self.stats.get("cpsat_s", 0.0) + time.perf_counter() - t, 6)
         self.stats["cpsat_status"] = solver.status_name(status)
         self.stats["workers"] = p.num_workers
@@ -332,6 +354,9 @@ class _Search:
         bound = None
         if status != cp_model.INFEASIBLE and math.isfinite(solver.best_objective_bound):
             bound = solver.best_objective_bound * RESOLUTION + widen
+        if watch.restarted and status == cp_model.FEASIBLE and self.left() > _MARGIN_S:
+            self.stats["restarts"] = self.stats.get("restarts", 0) + 1
+            return _RESTART, bound
         return status, bound
 
     def conclude(self, status, bound: float | None) -> Solution:
@@ -353,27 +378,31 @@ def _core_delta(reduced: np.ndarray, arcs: int) -> float:
     return float(np.partition(-values, arcs)[arcs])
 
 
-class _Progress(cp_model.CpSolverSolutionCallback):
-    """Forwards each CP-SAT solution to ``options.on_progress``."""
+class _Watch(cp_model.CpSolverSolutionCallback):
+    """Sees each CP-SAT solution: forwards it to ``options.on_progress`` and
+    stops the search at one costing more than ``restart_above``."""
 
-    def __init__(self, search: _Search, widen: float):
+    def __init__(self, search: _Search, widen: float, restart_above: float | None):
         super().__init__()
         self.search = search
         self.widen = widen
+        self.restart_above = restart_above
+        self.restarted = False
 
     def on_solution_callback(self) -> None:
         s = self.search
         cost = self.objective_value * RESOLUTION
-        bound = min(s.upper, self.best_objective_bound * RESOLUTION + self.widen)
-        best = max(cost, s.best_cost) if s.best_path else cost
-        s.options.on_progress(Progress(s.elapsed(), best, max(bound, best)))
+        if s.options.on_progress is not None:
+            bound = min(s.upper, self.best_objective_bound * RESOLUTION + self.widen)
+            best = max(cost, s.best_cost) if s.best_path else cost
+            s.options.on_progress(Progress(s.elapsed(), best, max(bound, best)))
+        if self.restart_above is not None and cost > self.restart_above and not self.restarted:
+            self.restarted = True
+            self.stop_search()
 
 
-def _build_model(cost, keep, options: SearchOptions, hint, build_deadline, cuts=()):
+def _build_model(cost, keep, options: SearchOptions, hint, build_deadline):
     """The circuit model over the arcs ``keep``; None when the clock ran out.
-
-    ``cuts`` (loop-free only) are the LP's subtour cuts ``(members, k)``,
-    added as linear constraints so that CP-SAT's own LP starts as tight.
 
     Returns
     -------
@@ -416,13 +445,10 @@ def _build_model(cost, keep, options: SearchOptions, hint, build_deadline, cuts=
         if visits > 1:
             model.add_at_most_one(copies)
     loops = []
-    visited = []
     for i in range(n):
         previous = None
         for c in range(visits):
             used = model.new_bool_var("")
-            if c == 0:
-                visited.append(used)
             loops.append((node(i, c), node(i, c), ~used))
             if previous is not None:
                 model.add_implication(used, previous)
@@ -437,11 +463,6 @@ def _build_model(cost, keep, options: SearchOptions, hint, build_deadline, cuts=
     arc_vars = np.array([lit.index for _, _, lit in circuit], dtype=np.int64)
     arc_nodes = np.array([(u, v) for u, v, _ in circuit], dtype=np.int64).reshape(-1, 2)
     model.add_circuit(circuit + loops)
-    for members, k in cuts:
-        inside = np.flatnonzero(members[a] & members[b])
-        others = [visited[i] for i in np.flatnonzero(members) if i != k]
-        if inside.size:
-            model.add(sum(lits[q] for q in inside.tolist()) <= sum(others))
     objective = cp_model.LinearExpr.weighted_sum(lits, coeffs)
     model.maximize(objective)
     max_moves = min(pairs, n * visits - 1)

@@ -114,7 +114,7 @@ def heuristic_path(
         chain = _fragments(w, guide, [] if free_ends else seed)
         if free_ends:
             seed = _longest_fragment(chain, n) or seed
-    tour = _insert_greedily(w, seed, chain)
+    tour = _insert_greedily(w, seed, chain, None if max_steps is not None else deadline)
     tour = _local_search(w, tour, deadline, max_steps)
     return tuple(int(v) for v in tour[1:-1])
 
@@ -243,14 +243,17 @@ def _longest_fragment(chain: np.ndarray, n: int) -> list[int] | None:
     return [n, *best, n]
 
 
-def _insert_greedily(w: np.ndarray, tour: list[int], chain: np.ndarray | None = None) -> np.ndarray:
+def _insert_greedily(
+    w: np.ndarray, tour: list[int], chain: np.ndarray | None = None, deadline: float | None = None
+) -> np.ndarray:
     """Insert, one at a time, the point (or fragment) whose best insertion gains most.
 
     Each unvisited fragment (a single point without ``chain``) keeps its
     best insertion slot (the slot after tour node ``a``); inserting after a
     only replaces slot a by new slots, so most fragments update in O(1) and
     only those whose best slot disappeared are re-evaluated against the
-    whole tour: O(n^2) overall instead of O(n^3).
+    whole tour: O(n^2) overall instead of O(n^3). Past ``deadline`` the
+    shorter path built so far is returned.
     """
     n = w.shape[0] - 1
     depot = n
@@ -279,9 +282,13 @@ def _insert_greedily(w: np.ndarray, tour: list[int], chain: np.ndarray | None = 
     best_slot = np.full(n, -1)
     gain, slot = _best_slots(w, nxt, np.array(tour[:-1]), free, tail, inner)
     best_gain[free], best_slot[free] = gain, slot
+    inserted = 0
     while True:
         h = int(np.argmax(best_gain))
         if not np.isfinite(best_gain[h]):
+            break
+        inserted += 1
+        if deadline is not None and inserted % 32 == 0 and time.perf_counter() > deadline:
             break
         a = int(best_slot[h])
         b = int(nxt[a])
@@ -351,9 +358,9 @@ def _local_search(
     O(n^2); with fewer points than that every move is tried.
     """
     k = min(_NEIGHBOURS, w.shape[0] - 1)
-    # Argsort on negated weights: the k best successors / predecessors.
-    succ = np.argsort(-w, axis=1, kind="stable")[:, :k]
-    pred = np.argsort(-w, axis=0, kind="stable")[:k, :].T
+    # The k best successors / predecessors of every node (in no order).
+    succ = np.argpartition(-w, k - 1, axis=1)[:, :k]
+    pred = np.argpartition(-w, k - 1, axis=0)[:k, :].T
     moves = (
         _add_point,
         lambda w_, t_: _two_opt(w_, t_, succ),

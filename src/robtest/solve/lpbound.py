@@ -49,7 +49,8 @@ class LpBound:
     (NaN off the arcs); ``rounds`` LP solves; ``cuts`` subtour cuts added;
     ``columns`` arcs the last LP held; ``flow`` ``(n, n) float`` the arc
     values of the LP solution (0 off the LP's columns), a guide for
-    building a path.
+    building a path; ``solved`` False when no LP round finished in time
+    (``bound`` is then :func:`simple_bound` and every reduced cost 0).
     """
 
     bound: float
@@ -58,6 +59,7 @@ class LpBound:
     rounds: int
     cuts: tuple
     columns: int
+    solved: bool = True
 
     def useful_arcs(self, threshold: float) -> np.ndarray:
         """``(n, n) bool``: arcs that a path costing ``threshold`` or more may use."""
@@ -97,6 +99,7 @@ def lp_bound(
     end: int | None = None,
     deadline: float | None = None,
     max_rounds: int = 60,
+    deterministic: bool = False,
 ) -> LpBound:
     """Upper bound and reduced costs of the loop-free path LP.
 
@@ -107,9 +110,14 @@ def lp_bound(
     start, end : int or None
         Fixed first / last point.
     deadline : float, optional
-        ``time.perf_counter()`` value after which no new LP round starts.
+        ``time.perf_counter()`` value after which no new LP round starts;
+        GLOP itself stops there too (the round's multipliers are then
+        dropped unless ``deterministic`` is false and GLOP gave any).
     max_rounds : int
         At most this many LP solves (a deterministic budget).
+    deterministic : bool
+        Leave GLOP without a wall-clock limit within a round (the deadline
+        then only stops new rounds), so that the same rounds run every time.
 
     Returns
     -------
@@ -130,7 +138,8 @@ def lp_bound(
             break
         rounds += 1
         rows, cols = np.nonzero(columns)
-        x, y, duals = _solve_lp(c[rows, cols], rows, cols, n, s_ub, e_ub, cuts)
+        limit = None if deterministic or deadline is None else max(deadline - time.perf_counter(), 0.01)
+        x, y, duals = _solve_lp(c[rows, cols], rows, cols, n, s_ub, e_ub, cuts, limit)
         if duals is None:
             break
         bound, reduced = _lagrangian(c, arcs, s_ub, e_ub, cuts, duals)
@@ -147,7 +156,7 @@ def lp_bound(
     if best is None:
         bound = simple_bound(cost)
         reduced = np.where(arcs, 0.0, np.nan)
-        return LpBound(bound, reduced, np.zeros((n, n)), rounds, tuple(cuts), int(columns.sum()))
+        return LpBound(bound, reduced, np.zeros((n, n)), rounds, tuple(cuts), int(columns.sum()), False)
     bound, reduced, flow = best
     reduced = np.where(arcs, reduced, np.nan)
     return LpBound(float(bound), reduced, flow, rounds, tuple(cuts), int(columns.sum()))
@@ -167,8 +176,9 @@ def _first_columns(c: np.ndarray, arcs: np.ndarray) -> np.ndarray:
     return keep & arcs
 
 
-def _solve_lp(obj, rows, cols, n, s_ub, e_ub, cuts):
-    """Solve the restricted LP with GLOP; (x, y, duals) or (None, None, None).
+def _solve_lp(obj, rows, cols, n, s_ub, e_ub, cuts, time_limit_s=None):
+    """Solve the restricted LP with GLOP; (x, y, duals) or (None, None, None)
+    when GLOP did not reach the optimum (in ``time_limit_s``).
 
     Variable order: arcs, s (n), e (n), y (n). Constraint order: out (n),
     in (n), sum s, sum e, cuts.
@@ -176,6 +186,8 @@ def _solve_lp(obj, rows, cols, n, s_ub, e_ub, cuts):
     m = rows.size
     request = linear_solver_pb2.MPModelRequest()
     request.solver_type = linear_solver_pb2.MPModelRequest.GLOP_LINEAR_PROGRAMMING
+    if time_limit_s is not None:
+        request.solver_time_limit_seconds = time_limit_s
     model = request.model
     model.maximize = True
     add = model.variable.add
