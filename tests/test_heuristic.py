@@ -1,0 +1,76 @@
+"""The constructive heuristic and its local search: valid paths, fixed ends
+kept, never better than the optimum, and better than insertion alone."""
+
+import numpy as np
+import pytest
+
+from oracle import best_loop_free_cost, graph_from_costs, random_graph
+from robtest.solve import heuristic
+from robtest.solve.heuristic import augmented_weights, heuristic_path
+from robtest.solve.lpbound import lp_bound
+from robtest.solve.model import SearchOptions
+from robtest.solve.validate import check_path, cost_tolerance
+
+
+def case(seed):
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(2, 12))
+    graph = random_graph(rng, n, float(rng.uniform(0.3, 0.95)), symmetric=seed % 2 == 0)
+    start = int(rng.integers(n)) if seed % 3 == 1 else None
+    end = int(rng.integers(n)) if seed % 4 == 1 else None
+    return graph, start, end
+
+
+@pytest.mark.parametrize("guided", [False, True])
+@pytest.mark.parametrize("seed", range(40))
+def test_path_is_valid_and_never_beats_the_optimum(seed, guided):
+    graph, start, end = case(seed)
+    guide = lp_bound(graph.cost, start, end).flow if guided else None
+    path = heuristic_path(graph.cost, start, end, guide=guide)
+    best = best_loop_free_cost(graph.cost, start, end)
+    if not np.isfinite(best):
+        assert path == ()
+        return
+    assert path, "a trajectory exists but none was returned"
+    cost = check_path(graph, path, SearchOptions(start=start, end=end, min_cost=-np.inf))
+    assert cost <= best + cost_tolerance(graph.n)
+
+
+def test_start_equal_end_is_the_point_alone():
+    graph, _, _ = case(5)
+    assert heuristic_path(graph.cost, 2, 2) == (2,)
+
+
+def test_unreachable_end_gives_no_path():
+    nan = np.nan
+    cost = np.array([[nan, 1.0, nan], [nan, nan, nan], [nan, nan, nan]])
+    assert heuristic_path(cost, 0, 2) == ()
+    assert heuristic_path(cost, 0, 1) == (0, 1)
+
+
+def test_local_search_improves_on_insertion_alone():
+    rng = np.random.default_rng(7)
+    pts = rng.uniform(-1, 1, size=(80, 3))
+    cost = np.linalg.norm(pts[:, None] - pts[None], axis=-1)
+    np.fill_diagonal(cost, np.nan)
+    w = augmented_weights(cost, None, None)
+    inserted = heuristic._insert_greedily(w, heuristic._seed_path(w, None, None))
+    improved = heuristic._local_search(w, inserted, None)
+    tour_cost = lambda t: float(w[t[:-1], t[1:]].sum())
+    assert sorted(improved.tolist()) == sorted(inserted.tolist())
+    assert tour_cost(improved) > tour_cost(inserted)
+    g = graph_from_costs(cost)
+    assert check_path(g, improved[1:-1], SearchOptions()) == pytest.approx(tour_cost(improved))
+
+
+def test_a_step_budget_stops_the_local_search_the_same_way_twice():
+    rng = np.random.default_rng(3)
+    pts = rng.uniform(-1, 1, size=(60, 3))
+    cost = np.linalg.norm(pts[:, None] - pts[None], axis=-1)
+    np.fill_diagonal(cost, np.nan)
+    a = heuristic_path(cost, max_steps=5)
+    b = heuristic_path(cost, max_steps=5)
+    full = heuristic_path(cost)
+    g = graph_from_costs(cost)
+    assert a == b
+    assert check_path(g, full, SearchOptions()) >= check_path(g, a, SearchOptions())
