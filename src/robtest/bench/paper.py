@@ -382,6 +382,12 @@ def table1_rows(runs, config: PaperConfig, figures: dict) -> list[dict]:
             row[f"paper_{key}_s"] = value[0] if isinstance(value, list) else value
             if key == "ccbg" or key in config.methods:
                 row[f"{key}_ours_over_paper"] = _ratio(row, key, {f"{key}_s_mean": row[f"paper_{key}_s"]}, key)
+            if key in config.methods:
+                # the paper timed out where we proved: the ratio is below ours / its time-out
+                timed_out = value == "TO" and not row[f"{key}_timeouts"] and row[f"{key}_s_mean"] is not None
+                row[f"{key}_ours_over_paper_below"] = (
+                    row[f"{key}_s_mean"] / figures["timeout_s"] if timed_out else None
+                )
         row["paper_rho"] = published["rho"][0] if published else None
         rows.append(row)
     return rows
@@ -501,14 +507,17 @@ def table1_markdown(rows: list[dict], config: PaperConfig, figures: dict) -> str
             value = published.get(key)
             cells.append(_pm(*value) if isinstance(value, list) else _num(value))
         cells.append(_num(row["ccbg_ours_over_paper"]))
-        cells += [_num(row[f"{m}_ours_over_paper"]) for m in methods]
+        for m in methods:
+            below = row[f"{m}_ours_over_paper_below"]
+            cells.append(f"< {below:.2g}" if below is not None else _num(row[f"{m}_ours_over_paper"]))
         lines.append("| " + " | ".join(cells) + " |")
     lines.append("")
     lines.append(
         f"Ours: mean ± standard deviation over {config.runs} runs per size of the runs that "
         f"proved the optimum within {config.timeout_s:g} s; `(k TO)`: k runs did not, `TO`: none did. "
         f"Paper: {figures['machine']}, time-out {figures['timeout_s']} s. Ratios only where "
-        "every run of both sides proved its optimum."
+        "every run of both sides proved its optimum; `< x` where the paper timed out and we did not "
+        "(x: our mean over the paper's time-out)."
     )
     return "\n".join(lines) + "\n"
 
@@ -553,6 +562,7 @@ def paper_markdown(t1, f7, config: PaperConfig, figures: dict, env: dict) -> str
 def fig7_png(rows: list[dict], config: PaperConfig, figures: dict) -> bytes:
     """Fig. 7 in the paper's style: grouped bars per size, one bar per cutoff."""
     import matplotlib
+    import numpy as np
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -571,13 +581,17 @@ def fig7_png(rows: list[dict], config: PaperConfig, figures: dict) -> bytes:
             ax.bar(xs, ys, width, color=colours[k], edgecolor="black", linewidth=0.4,
                    label=f"cutoff {cutoff:g} s")
         if method == "tco":
+            labelled = False
             for p in figures["fig7"]:
                 if p["size"] in sizes:
                     low, high = p["ratio"] if isinstance(p["ratio"], list) else (p["ratio"],) * 2
-                    x = sizes.index(p["size"])
+                    # over the bar of the same cutoff (between bars for a cutoff we lack)
+                    slot = float(np.interp(p["cutoff_s"], config.cutoffs_s, range(len(config.cutoffs_s))))
+                    x = sizes.index(p["size"]) + (slot - (len(config.cutoffs_s) - 1) / 2) * width
                     ax.plot([x, x], [low, high], color="tab:red", linewidth=2)
-                    ax.plot([x], [(low + high) / 2], "_", color="tab:red", markersize=10,
-                            label="paper (text)" if p is figures["fig7"][0] else None)
+                    ax.plot([x], [(low + high) / 2], "_", color="tab:red", markersize=8,
+                            label=None if labelled else "paper (text of IV-E)")
+                    labelled = True
         ax.set_xticks(range(len(sizes)), [str(s) for s in sizes])
         ax.set_xlabel("#points")
         ax.set_title(f"{method.upper()}: near-optimal solutions within cutoffs")
