@@ -155,10 +155,20 @@ def paper_graph(n, seed):
 
 def test_deterministic_mode_gives_the_same_answer_twice():
     graph = paper_graph(60, 4)
-    options = SearchOptions(time_limit_s=2.0, deterministic=True)
+    options = SearchOptions(time_limit_s=4.0, deterministic=True)
     first = solve_cpsat(graph, options)
     second = solve_cpsat(graph, options)
     check_solution(graph, options, first)
+    assert (first.status, first.path, first.cost, first.bound) == (
+        second.status, second.path, second.cost, second.bound)
+
+
+def test_deterministic_mode_with_two_visits_and_eight_workers():
+    graph = paper_graph(12, 5)
+    options = SearchOptions(time_limit_s=2.0, deterministic=True, max_visits=2)
+    first, second = solve_cpsat(graph, options), solve_cpsat(graph, options)
+    check_solution(graph, options, first)
+    assert first.stats["workers"] == 8
     assert (first.status, first.path, first.cost, first.bound) == (
         second.status, second.path, second.cost, second.bound)
 
@@ -188,6 +198,7 @@ def test_time_contract_is_kept_end_to_end(n, limit):
     elapsed = time.perf_counter() - began
     # start-up (imports, first CP-SAT call) and the answer's assembly: half a second
     assert elapsed <= limit + 0.5, s.stats
-    assert s.status in ("feasible", "optimal")
+    # 300 points may be proved in time; 1,000 cannot be (the LP alone takes longer)
+    assert s.status in (("feasible", "optimal") if n == 300 else ("feasible",)), s.stats
     cost = check_solution(graph, options, s)
     assert s.bound >= cost

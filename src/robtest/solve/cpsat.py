@@ -52,9 +52,9 @@ RESOLUTION = 1e-4
 DEFAULT_WORKERS = 8
 
 #: Deterministic-time units given to CP-SAT per second of time limit in
-#: deterministic mode (about what 8 workers get through in a wall-clock
-#: second on a 2-core machine, so the wall clock seldom cuts first).
-DETERMINISTIC_UNITS_PER_S = 1.0
+#: deterministic mode: about half of what a loaded 2-core machine gets
+#: through in a wall-clock second, so that the wall clock seldom cuts first.
+DETERMINISTIC_UNITS_PER_S = 0.5
 
 #: Local-search budget in deterministic mode: steps x points per second.
 _STEP_POINTS_PER_S = 100_000
@@ -84,6 +84,10 @@ _MARGIN_S = 0.05
 
 #: Model building looks at the clock after this many arcs.
 _CLOCK_EVERY = 20_000
+
+#: Seconds per arc to build a model (measured 10-21 us on a loaded 2-core
+#: machine); CP-SAT needs about as long again to load it, outside our clock.
+_BUILD_S_PER_ARC = 2e-5
 
 
 @dataclass(frozen=True)
@@ -317,8 +321,9 @@ class _Search:
         :data:`_RESTART`: stopped at a path costing more than ``restart_above``.
         """
         opts = self.options
-        if stop - time.perf_counter() <= _MARGIN_S:
-            return None, None
+        arcs = int(keep.sum()) * opts.max_visits**2
+        if stop - time.perf_counter() <= _MARGIN_S + 2 * _BUILD_S_PER_ARC * arcs:
+            return None, None  # no time to build the model and let CP-SAT load it
         t = time.perf_counter()
         built = _build_model(self.cost, keep, opts, self.best_path, stop - _MARGIN_S)
         self.stats["build_s"] = round(self.stats.get("build_s", 0.0) + time.perf_counter() - t, 6)
@@ -336,6 +341,9 @@ class _Search:
             setattr(p, name, value)
         p.max_time_in_seconds = max(stop - time.perf_counter() - _MARGIN_S, 0.01)
         if opts.deterministic:
+            # Only the deterministic budget may end a stage early; the wall
+            # clock stops it only at the overall deadline.
+            p.max_time_in_seconds = max(self.left() - _MARGIN_S, 0.01)
             budget = DETERMINISTIC_UNITS_PER_S * opts.time_limit_s
             p.max_deterministic_time = max(min(share * budget, budget - self.used_units), 1e-3)
             p.interleave_search = True
@@ -352,7 +360,8 @@ class _Search:
             values = np.array(solver.response_proto.solution, dtype=np.int64)
             self.offer(_walk(arc_nodes[values[arc_vars] > 0], self.graph.n))
         bound = None
-        if status != cp_model.INFEASIBLE and math.isfinite(solver.best_objective_bound):
+        if status in (cp_model.OPTIMAL, cp_model.FEASIBLE):
+            # (after an UNKNOWN, e.g. stopped in presolve, the field is not a bound)
             bound = solver.best_objective_bound * RESOLUTION + widen
         if watch.restarted and status == cp_model.FEASIBLE and self.left() > _MARGIN_S:
             self.stats["restarts"] = self.stats.get("restarts", 0) + 1
