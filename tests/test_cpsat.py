@@ -155,7 +155,7 @@ def paper_graph(n, seed):
 
 def test_deterministic_mode_gives_the_same_answer_twice():
     graph = paper_graph(60, 4)
-    options = SearchOptions(time_limit_s=4.0, deterministic=True)
+    options = SearchOptions(time_limit_s=8.0, deterministic=True)
     first = solve_cpsat(graph, options)
     second = solve_cpsat(graph, options)
     check_solution(graph, options, first)

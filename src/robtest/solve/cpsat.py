@@ -72,13 +72,6 @@ _CORE_ARCS_PER_POINT = 5
 #: Share of the remaining time a CP-SAT stage before the last one may use.
 _STAGE_SHARE = 0.3
 
-#: The last stage restarts, on the arcs a better path leaves, once a path
-#: is found that leaves at most this share of its arcs.
-_RESTART_SHRINK = 0.7
-
-#: Status of a stage stopped for such a restart.
-_RESTART = "restart"
-
 #: Seconds kept for reading CP-SAT's answer after its time limit.
 _MARGIN_S = 0.05
 
@@ -261,9 +254,12 @@ class _Search:
         """
         opts = self.options
         t = time.perf_counter()
+        # Deterministic runs stop the LP by its round count, the wall clock
+        # only at the overall deadline.
+        share = 1.0 if opts.deterministic else _LP_SHARE
         lp = lp_bound(
             self.cost, opts.start, opts.end,
-            deadline=self.t0 + _LP_SHARE * opts.time_limit_s, max_rounds=_LP_ROUNDS,
+            deadline=self.t0 + share * opts.time_limit_s, max_rounds=_LP_ROUNDS,
             deterministic=opts.deterministic,
         )
         self.upper = min(self.upper, lp.bound)
@@ -295,12 +291,7 @@ class _Search:
             self.stats["stages"] = stages
             self.stats["cpsat_arcs"] = int(keep.sum())
             if final:
-                # Restart on fewer arcs once a better path would shrink them enough.
-                value = lp.bound + np.minimum(lp.reduced[np.isfinite(lp.reduced)], 0.0)
-                level = float(np.sort(value)[::-1][int(_RESTART_SHRINK * keep.sum())])
-                status, bound = self.cpsat_stage(keep, self.deadline, 1.0, restart_above=level)
-                if status == _RESTART:
-                    continue
+                status, bound = self.cpsat_stage(keep, self.deadline, 1.0)
                 return self.conclude(status, bound)
             stop = time.perf_counter() + _STAGE_SHARE * max(self.left(), 0.0)
             status, bound = self.cpsat_stage(keep, stop, _STAGE_SHARE)
@@ -311,15 +302,10 @@ class _Search:
                 return self.answer("feasible", min(self.upper, max(bound, self.best_cost)))
             delta *= 4.0
 
-    def cpsat_stage(
-        self, keep: np.ndarray, stop: float, share: float, reduced: bool = True,
-        restart_above: float | None = None,
-    ):
+    def cpsat_stage(self, keep: np.ndarray, stop: float, share: float, reduced: bool = True):
         """CP-SAT over the arcs ``keep`` until ``stop``; (status, bound) where
         ``bound`` holds for every trajectory using only those arcs (None
-        without one). Status None: the clock ran out before the search;
-        :data:`_RESTART`: stopped at a path costing more than ``restart_above``.
-        """
+        without one). Status None: the clock ran out before the search."""
         opts = self.options
         arcs = int(keep.sum()) * opts.max_visits**2
         if stop - time.perf_counter() <= _MARGIN_S + 2 * _BUILD_S_PER_ARC * arcs:
@@ -347,9 +333,9 @@ class _Search:
             budget = DETERMINISTIC_UNITS_PER_S * opts.time_limit_s
             p.max_deterministic_time = max(min(share * budget, budget - self.used_units), 1e-3)
             p.interleave_search = True
-        watch = _Watch(self, widen, restart_above)
+        callback = _Progress(self, widen) if opts.on_progress is not None else None
         t = time.perf_counter()
-        status = solver.solve(model, watch)
+        status = solver.solve(model, callback)
         self.used_units += solver.deterministic_time
         self.stats["cpsat_s"] = round(self.stats.get("cpsat_s", 0.0) + time.perf_counter() - t, 6)
         self.stats["cpsat_status"] = solver.status_name(status)
@@ -363,9 +349,6 @@ class _Search:
         if status in (cp_model.OPTIMAL, cp_model.FEASIBLE):
             # (after an UNKNOWN, e.g. stopped in presolve, the field is not a bound)
             bound = solver.best_objective_bound * RESOLUTION + widen
-        if watch.restarted and status == cp_model.FEASIBLE and self.left() > _MARGIN_S:
-            self.stats["restarts"] = self.stats.get("restarts", 0) + 1
-            return _RESTART, bound
         return status, bound
 
     def conclude(self, status, bound: float | None) -> Solution:
@@ -387,27 +370,20 @@ def _core_delta(reduced: np.ndarray, arcs: int) -> float:
     return float(np.partition(-values, arcs)[arcs])
 
 
-class _Watch(cp_model.CpSolverSolutionCallback):
-    """Sees each CP-SAT solution: forwards it to ``options.on_progress`` and
-    stops the search at one costing more than ``restart_above``."""
+class _Progress(cp_model.CpSolverSolutionCallback):
+    """Forwards each CP-SAT solution to ``options.on_progress``."""
 
-    def __init__(self, search: _Search, widen: float, restart_above: float | None):
+    def __init__(self, search: _Search, widen: float):
         super().__init__()
         self.search = search
         self.widen = widen
-        self.restart_above = restart_above
-        self.restarted = False
 
     def on_solution_callback(self) -> None:
         s = self.search
         cost = self.objective_value * RESOLUTION
-        if s.options.on_progress is not None:
-            bound = min(s.upper, self.best_objective_bound * RESOLUTION + self.widen)
-            best = max(cost, s.best_cost) if s.best_path else cost
-            s.options.on_progress(Progress(s.elapsed(), best, max(bound, best)))
-        if self.restart_above is not None and cost > self.restart_above and not self.restarted:
-            self.restarted = True
-            self.stop_search()
+        bound = min(s.upper, self.best_objective_bound * RESOLUTION + self.widen)
+        best = max(cost, s.best_cost) if s.best_path else cost
+        s.options.on_progress(Progress(s.elapsed(), best, max(bound, best)))
 
 
 def _build_model(cost, keep, options: SearchOptions, hint, build_deadline):
