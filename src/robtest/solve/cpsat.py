@@ -234,10 +234,13 @@ class _Search:
         return self.conclude(status, bound)
 
     def heuristic_budget(self) -> dict:
+        """Each heuristic run: :data:`_HEURISTIC_SHARE` of the time limit from now
+        (a step budget when deterministic), never past the deadline."""
+        limit = self.options.time_limit_s
         if self.options.deterministic:
-            steps = int(_STEP_POINTS_PER_S * self.options.time_limit_s / max(self.graph.n, 1))
+            steps = int(_STEP_POINTS_PER_S * limit / max(self.graph.n, 1))
             return {"max_steps": max(steps, 10), "deadline": self.deadline}
-        return {"deadline": self.t0 + _HEURISTIC_SHARE * self.options.time_limit_s}
+        return {"deadline": min(time.perf_counter() + _HEURISTIC_SHARE * limit, self.deadline)}
 
     def proved(self) -> bool:
         return bool(self.best_path) and self.upper - self.best_cost <= self.tolerance()
