@@ -126,6 +126,13 @@ class _Search:
         self.best_path: tuple[int, ...] = ()
         self.moves = 0
         self.next_progress = self.t0 + _PROGRESS_EVERY_S
+        # the open path of the current start, per depth: point, cost so far,
+        # next child to try and optimistic value (kept for unexplored_bound)
+        self.path: list[int] = []
+        self.path_cost: list[float] = []
+        self.index: list[int] = []
+        self.value: list[float] = []
+        self.later_roots_value = -math.inf
 
     # -- bounds -------------------------------------------------------------
 

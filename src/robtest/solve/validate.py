@@ -28,7 +28,14 @@ from ..errors import RobtestError
 from ..graph.model import Graph
 from .model import STATUSES, SearchOptions, Solution
 
-__all__ = ["COST_RESOLUTION", "PathError", "SolutionError", "check_path", "check_solution"]
+__all__ = [
+    "COST_RESOLUTION",
+    "PathError",
+    "SolutionError",
+    "check_path",
+    "check_solution",
+    "cost_tolerance",
+]
 
 #: Cost units per move within which two costs (or a cost and a bound) agree.
 COST_RESOLUTION = 1e-3
