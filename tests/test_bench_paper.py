@@ -146,23 +146,8 @@ def test_rerun_in_the_same_folder_reuses_every_run(bench):
     out, _, runs = bench
     again = paper.run_paper(CONFIG, out)
     assert again.new_runs == 0
-    assert same_numbers(json.loads((out / "runs.json").read_text())["runs"], runs["runs"])
-
-
-def same_numbers(a, b) -> bool:
-    """Equal structures, floats within 1e-12 relative.
-
-    Not exact: once codac is imported the process rounds upward
-    (fegetround() == FE_UPWARD), and Python's float parsing then misses
-    by an ulp, so a reused run may come back one ulp off.
-    """
-    if isinstance(a, dict) and isinstance(b, dict):
-        return a.keys() == b.keys() and all(same_numbers(a[k], b[k]) for k in a)
-    if isinstance(a, list) and isinstance(b, list):
-        return len(a) == len(b) and all(same_numbers(x, y) for x, y in zip(a, b))
-    if isinstance(a, float) or isinstance(b, float):
-        return a == pytest.approx(b, rel=1e-12, abs=1e-15)
-    return a == b
+    # exact: the runs file survives a read and a rewrite unchanged
+    assert json.loads((out / "runs.json").read_text())["runs"] == runs["runs"]
 
 
 def test_a_longer_time_limit_is_not_served_from_shorter_runs(bench, tmp_path):
