@@ -274,10 +274,13 @@ def _seconds(t: float) -> str:
 
 
 def _ratio(mine: dict | None, base: dict | None) -> str:
-    if mine is None or base is None or mine["proved"] < mine["runs"]:
-        if mine and base and mine["proved"] < mine["runs"] and base["proved"] < base["runs"]:
-            if mine["median_gap"] > 0:
-                return f"gap x{base['median_gap'] / mine['median_gap']:.3g} smaller"
+    """Speed-up against the baseline; gaps compared when neither proved."""
+    if mine is None or base is None:
+        return "-"
+    if mine["proved"] < mine["runs"]:
+        if base["proved"] < base["runs"] and mine["median_gap"] > 0 and base["median_gap"] > 0:
+            r = base["median_gap"] / mine["median_gap"]
+            return f"gap x{r:.3g} smaller" if r >= 1 else f"gap x{1 / r:.3g} larger"
         return "-"
     prefix = "" if base["proved"] == base["runs"] else ">= "
     return f"{prefix}x{base['median_time_s'] / max(mine['median_time_s'], 1e-6):.3g}"
