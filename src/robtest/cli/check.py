@@ -24,6 +24,7 @@ from ..check.report import verdict_table
 from ..errors import OutputError, PlanFileError
 from ..io import json_text, read_json, write_outputs
 from ..plan import plan_from_dict
+from .args import non_negative_float, positive_float
 
 
 def register(sub) -> None:
@@ -41,11 +42,11 @@ def register(sub) -> None:
     p.add_argument("plan", metavar="PLAN", help="result file of `robtest plan --json`")
     p.add_argument("log", metavar="LOG", help="execution log (robtest simulate CSV, any CSV, "
                    "UR RTDE recording, ABB RAPID logger text)")
-    p.add_argument("--max-deviation", type=_non_negative_float, metavar="MM",
+    p.add_argument("--max-deviation", type=non_negative_float, metavar="MM",
                    help="largest distance allowed from the ideal path, mm")
-    p.add_argument("--max-delay", type=_non_negative_float, metavar="S",
+    p.add_argument("--max-delay", type=non_negative_float, metavar="S",
                    help="largest |observed - ideal| time allowed at each point, s")
-    p.add_argument("--reach-radius", type=_positive_float, metavar="MM",
+    p.add_argument("--reach-radius", type=positive_float, metavar="MM",
                    help="a point the log never comes this close to was not reached "
                         f"(default {REACH_RADIUS_FACTOR:g} x --max-deviation)")
     p.add_argument("--align", choices=ALIGNMENTS, default="start",
@@ -121,21 +122,6 @@ def _plot_format(path: str) -> str:
     return suffix
 
 
-def _positive_float(text: str) -> float:
-    value = _non_negative_float(text)
-    if value == 0:
-        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
-    return value
-
-
-def _non_negative_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not 0 <= value < float("inf"):
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {text}")
-    return value
 
 
 def _three_names(text: str) -> tuple[str, str, str]:

@@ -18,6 +18,7 @@ from ..io import json_text, write_outputs
 from ..plan import plan_scene, search_spec_with
 from ..scene.load import load_scene
 from ..solve import SOLVERS
+from .args import non_negative_float, positive_float, whole_number
 from .progress import ProgressLine
 
 
@@ -38,13 +39,13 @@ def register(sub) -> None:
                    help=f"programs to write with -o, comma-separated (default {','.join(EMITTERS)})")
     p.add_argument("--force", action="store_true",
                    help="with -o: replace files in DIR that robtest did not write")
-    p.add_argument("--time-limit", type=_positive_float, metavar="S", help="time contract in seconds")
+    p.add_argument("--time-limit", type=positive_float, metavar="S", help="time contract in seconds")
     p.add_argument("--start", metavar="P", help="the trajectory starts at point P")
     p.add_argument("--end", metavar="P", help="the trajectory ends at point P")
-    p.add_argument("--min-cost", type=_non_negative_float, metavar="C", help="nothing cheaper is wanted")
-    p.add_argument("--max-visits", type=_positive_int, metavar="K", help="visits allowed per point (1: loop-free)")
+    p.add_argument("--min-cost", type=non_negative_float, metavar="C", help="nothing cheaper is wanted")
+    p.add_argument("--max-visits", type=whole_number(1), metavar="K", help="visits allowed per point (1: loop-free)")
     p.add_argument("--solver", choices=sorted(SOLVERS), default="cpsat", help="search method (default cpsat)")
-    p.add_argument("--workers", type=_positive_int, metavar="N", help="solver threads (default: what measures best)")
+    p.add_argument("--workers", type=whole_number(1), metavar="N", help="solver threads (default: what measures best)")
     p.add_argument("--deterministic", action="store_true", help="same input, same output byte for byte")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress line and no summary")
     p.set_defaults(func=run)
@@ -113,35 +114,4 @@ def _targets(text: str) -> tuple[str, ...]:
         raise argparse.ArgumentTypeError(str(exc)) from None
 
 
-def _positive_float(text: str) -> float:
-    value = _float(text)
-    if not value > 0:
-        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
-    return value
 
-
-def _non_negative_float(text: str) -> float:
-    value = _float(text)
-    if not value >= 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {text}")
-    return value
-
-
-def _float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if value != value or value in (float("inf"), float("-inf")):
-        raise argparse.ArgumentTypeError(f"must be finite, got {text}")
-    return value
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {text}")
-    return value

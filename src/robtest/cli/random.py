@@ -8,6 +8,7 @@ from pathlib import Path
 from ..bench.instances import random_scene, scene_yaml
 from ..errors import OutputError
 from ..io import write_outputs
+from .args import whole_number
 
 
 def register(sub) -> None:
@@ -19,8 +20,8 @@ def register(sub) -> None:
             "cylinder, zones of every kind, points uniform in the workspace outside every zone."
         ),
     )
-    p.add_argument("--points", type=_count(1), default=20, metavar="N", help="points (default 20)")
-    p.add_argument("--zones", type=_count(0), default=6, metavar="K",
+    p.add_argument("--points", type=whole_number(1), default=20, metavar="N", help="points (default 20)")
+    p.add_argument("--zones", type=whole_number(0), default=6, metavar="K",
                    help="zones, the robot's body included (default 6)")
     p.add_argument("--seed", type=int, default=0, metavar="S", help="random seed (default 0)")
     p.add_argument("-o", "--output", required=True, metavar="FILE", help="scene file to write (YAML)")
@@ -37,16 +38,3 @@ def run(args: argparse.Namespace) -> int:
     write_outputs({path: scene_yaml(data, comment=f"written by: {command}")})
     print(f"wrote {path} ({args.points} points, {args.zones} zones)")
     return 0
-
-
-def _count(least: int):
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-        if value < least:
-            raise argparse.ArgumentTypeError(f"must be >= {least}, got {value}")
-        return value
-
-    return parse

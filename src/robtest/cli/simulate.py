@@ -9,6 +9,7 @@ from ..check.trace import csv_from_trace
 from ..errors import PlanFileError
 from ..io import read_json, write_outputs
 from ..plan import plan_from_dict
+from .args import positive_float
 
 FAULT_HELP = (
     "inject a fault (repeatable, one per kind): miss[:INDEX] skips that point of the path "
@@ -35,7 +36,7 @@ def register(sub) -> None:
     p.add_argument("--fault", action="append", default=[], metavar="KIND[:AMOUNT]",
                    type=_fault, help=FAULT_HELP)
     p.add_argument("--seed", type=int, default=0, help="seed of every random draw (default 0)")
-    p.add_argument("--period-ms", type=_positive_float, default=10.0, metavar="MS",
+    p.add_argument("--period-ms", type=positive_float, default=10.0, metavar="MS",
                    help="sampling period in ms (default 10, as the paper's controllers)")
     p.set_defaults(func=run)
 
@@ -55,13 +56,3 @@ def _fault(text: str):
         return parse_fault(text)
     except FaultError as exc:
         raise argparse.ArgumentTypeError(str(exc)) from None
-
-
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not value > 0 or value == float("inf"):
-        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
-    return value
