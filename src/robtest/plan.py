@@ -20,6 +20,7 @@ from .errors import InfeasibleError, PlanFileError
 from .graph.model import Graph
 from .scene.model import DEFAULT_ORIENTATION, CheckSpec, ProgramSpec, Scene, SearchSpec
 from .solve import SearchOptions, get_solver
+from .solve.validate import check_solution
 
 __all__ = ["Plan", "Waypoint", "plan_scene", "plan_from_dict", "search_spec_with"]
 
@@ -191,6 +192,8 @@ def plan_scene(
     t1 = time.perf_counter()
     solution = solve(graph, options)
     solve_s = time.perf_counter() - t1
+    # Knows no solver: a path that breaks a rule never reaches a program.
+    check_solution(graph, options, solution)
 
     path = tuple(names[i] for i in solution.path)
     cost = path_cost(scene.cost, solution.path) if solution.path else None

@@ -54,6 +54,10 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"robtest {args.command}: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # The reader (`| head`) left: nothing more to say, and no traceback.
+        sys.stdout = None
+        return 0
 
 
 if __name__ == "__main__":  # pragma: no cover
