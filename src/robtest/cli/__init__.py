@@ -47,7 +47,9 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
-        return int(args.func(args) or 0)
+        status = int(args.func(args) or 0)
+        sys.stdout.flush()  # a closed pipe shows here, where it is handled
+        return status
     except RobtestError as exc:
         print(f"robtest {args.command}: {exc}", file=sys.stderr)
         return 2
