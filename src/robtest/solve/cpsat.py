@@ -79,8 +79,9 @@ _MARGIN_S = 0.05
 _CLOCK_EVERY = 20_000
 
 #: Seconds per arc to build a model (measured 10-21 us on a loaded 2-core
-#: machine); CP-SAT needs about as long again to load it, outside our clock.
-_BUILD_S_PER_ARC = 2e-5
+#: machine; the plain model of 1,000 points, 785,000 arcs, took 7-9 s to
+#: build and its CP-SAT run overshot its limit by 15 s).
+_BUILD_S_PER_ARC = 1.5e-5
 
 
 @dataclass(frozen=True)
@@ -310,8 +311,10 @@ class _Search:
         ``bound`` holds for every trajectory using only those arcs (None
         without one). Status None: the clock ran out before the search."""
         opts = self.options
-        arcs = int(keep.sum()) * opts.max_visits**2
-        if stop - time.perf_counter() <= _MARGIN_S + 2 * _BUILD_S_PER_ARC * arcs:
+        # CP-SAT loads and tears down a large model outside its own clock, in
+        # about twice the time it takes to build: keep time for that too.
+        load_s = 2 * _BUILD_S_PER_ARC * int(keep.sum()) * opts.max_visits**2
+        if stop - time.perf_counter() <= _MARGIN_S + 1.5 * load_s:
             return None, None  # no time to build the model and let CP-SAT load it
         t = time.perf_counter()
         built = _build_model(self.cost, keep, opts, self.best_path, stop - _MARGIN_S)
@@ -328,11 +331,11 @@ class _Search:
         p.random_seed = opts.seed
         for name, value in tuning.reduced_parameters if reduced else ():
             setattr(p, name, value)
-        p.max_time_in_seconds = max(stop - time.perf_counter() - _MARGIN_S, 0.01)
+        p.max_time_in_seconds = max(stop - time.perf_counter() - _MARGIN_S - load_s, 0.01)
         if opts.deterministic:
             # Only the deterministic budget may end a stage early; the wall
             # clock stops it only at the overall deadline.
-            p.max_time_in_seconds = max(self.left() - _MARGIN_S, 0.01)
+            p.max_time_in_seconds = max(self.left() - _MARGIN_S - load_s, 0.01)
             budget = DETERMINISTIC_UNITS_PER_S * opts.time_limit_s
             p.max_deterministic_time = max(min(share * budget, budget - self.used_units), 1e-3)
             p.interleave_search = True
