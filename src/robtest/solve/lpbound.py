@@ -88,8 +88,8 @@ def simple_bound(cost: np.ndarray, max_visits: int = 1) -> float:
     """
     positive = np.where(np.isnan(cost), 0.0, np.maximum(cost, 0.0))
     k = min(max_visits, max(cost.shape[0] - 1, 1))
-    best_out = -np.sort(-positive, axis=1)[:, :k].sum()
-    best_in = -np.sort(-positive, axis=0)[:k, :].sum()
+    best_out = np.sort(positive, axis=1)[:, ::-1][:, :k].sum()
+    best_in = np.sort(positive, axis=0)[::-1, :][:k, :].sum()
     return float(min(best_out, best_in))
 
 
