@@ -98,7 +98,13 @@ QUICK = PaperConfig(sizes=(10, 11, 12), runs=2, timeout_s=2.0, cutoffs_s=(0.1, 0
 
 
 def parse_sizes(text: str) -> tuple[int, ...]:
-    """``"10-16,20"`` -> ``(10, 11, ..., 16, 20)``; BenchConfigError on bad text."""
+    """``"10-16,20"`` -> ``(10, 11, ..., 16, 20)``; BenchConfigError on bad text.
+
+    Examples
+    --------
+    >>> parse_sizes("10-12,20,11")
+    (10, 11, 12, 20)
+    """
     sizes: list[int] = []
     for part in text.split(","):
         part = part.strip()
@@ -118,7 +124,13 @@ def parse_sizes(text: str) -> tuple[int, ...]:
 
 
 def parse_cutoffs(text: str) -> tuple[float, ...]:
-    """``"0.1,5,20"`` -> ``(0.1, 5.0, 20.0)``; BenchConfigError on bad text."""
+    """``"0.1,5,20"`` -> ``(0.1, 5.0, 20.0)``; BenchConfigError on bad text.
+
+    Examples
+    --------
+    >>> parse_cutoffs("20,0.1,5")
+    (0.1, 5.0, 20.0)
+    """
     try:
         cutoffs = tuple(sorted({float(v) for v in text.split(",")}))
     except ValueError:
@@ -129,7 +141,13 @@ def parse_cutoffs(text: str) -> tuple[float, ...]:
 
 
 def instance_seed(size: int, run_index: int) -> int:
-    """The recorded seed of run ``run_index`` at ``size`` points."""
+    """The recorded seed of run ``run_index`` at ``size`` points.
+
+    Examples
+    --------
+    >>> instance_seed(13, 4)
+    13004
+    """
     return 1000 * size + run_index
 
 
