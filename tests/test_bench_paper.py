@@ -201,3 +201,10 @@ def test_command_line(tmp_path, capsys):
     assert code == 0
     assert "| Points |" in capsys.readouterr().out
     assert (tmp_path / "out" / "runs.json").exists()
+
+
+def test_docstring_examples():
+    import doctest
+
+    result = doctest.testmod(paper)
+    assert result.attempted > 0 and result.failed == 0

@@ -124,3 +124,12 @@ def test_a_single_point_graph():
     solution = solve_dfs(graph, SearchOptions())
     assert (solution.status, solution.path, solution.cost, solution.bound) == ("optimal", (0,), 0.0, 0.0)
     assert solve_dfs(graph, SearchOptions(min_cost=1.0)).status == "infeasible"
+
+
+@pytest.mark.parametrize("module", ["robtest.solve.dfs", "robtest.solve.validate"])
+def test_docstring_examples(module):
+    import doctest
+    from importlib import import_module
+
+    result = doctest.testmod(import_module(module))
+    assert result.attempted > 0 and result.failed == 0
