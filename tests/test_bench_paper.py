@@ -208,3 +208,27 @@ def test_docstring_examples():
 
     result = doctest.testmod(paper)
     assert result.attempted > 0 and result.failed == 0
+
+
+def test_an_interrupted_run_resumes_where_it_stopped(tmp_path, monkeypatch):
+    config = replace(CONFIG, sizes=(10,), runs=2)
+    searches = config.runs * len(config.methods)
+    stop_at = searches - 1
+    real_search = paper._search
+    calls = []
+
+    def interrupted(*args):
+        if len(calls) == stop_at:
+            raise KeyboardInterrupt
+        calls.append(args)
+        return real_search(*args)
+
+    monkeypatch.setattr(paper, "_search", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        paper.run_paper(config, tmp_path)
+    saved = json.loads((tmp_path / "runs.json").read_text())["runs"]
+    assert sum(r["method"] != "ccbg" for r in saved) == stop_at
+    monkeypatch.setattr(paper, "_search", real_search)
+    again = paper.run_paper(config, tmp_path)
+    graphs_left = config.runs - sum(r["method"] == "ccbg" for r in saved)
+    assert again.new_runs == searches - stop_at + graphs_left

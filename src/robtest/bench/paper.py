@@ -306,6 +306,12 @@ def run_paper(config: PaperConfig, out_dir: str | Path, on_step=None) -> PaperRe
     done = 0
     new = 0
     runs: dict[tuple, dict] = {}
+
+    def save():
+        # after every search, so that an interrupted run loses at most one;
+        # what other configurations measured in the same folder is kept too
+        merged = {**kept, **runs}
+        write_outputs({runs_path: json_text(_runs_document(config, list(merged.values())))})
     for size, k, seed in wanted:
         ccbg_key = (size, seed, "ccbg", None)
         keys = {m: (size, seed, m, limit) for m in config.methods}
@@ -336,10 +342,9 @@ def run_paper(config: PaperConfig, out_dir: str | Path, on_step=None) -> PaperRe
                 record.update(_search(graph, METHODS[method], limit))
                 runs[key] = record
                 new += 1
+                save()
             done += 1
-        # keep what other configurations measured in the same folder as well
-        merged = {**kept, **runs}
-        write_outputs({runs_path: json_text(_runs_document(config, list(merged.values())))})
+        save()
     if on_step:
         on_step(done, steps, "tables")
     used = tuple(runs.values())
