@@ -20,7 +20,9 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/robtest bench reach
-	$(BIN)/robtest bench search
+	$(BIN)/robtest bench implicit
+	$(BIN)/robtest bench search --quick
+	$(BIN)/robtest bench paper --quick -o bench-out/paper-quick
 
 clean:
 	rm -rf $(VENV) robtest-demo
