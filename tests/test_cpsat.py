@@ -20,6 +20,7 @@ TUNINGS = {
     "plain": PLAIN,
     "hint-only": CpsatTuning(lp=False),
     "lp-8-workers": CpsatTuning(reduced_workers=8, reduced_parameters=()),
+    "one-orientation": CpsatTuning(reversal=True),
 }
 
 

@@ -90,6 +90,10 @@ class CpsatTuning:
 
     ``hint``: heuristic path as a hint (and answer when time runs out);
     ``lp``: LP bound and reduced-cost arc elimination (loop-free only);
+    ``reversal``: with symmetric costs and free ends, search only paths whose
+    first point has the smaller index (a path and its reverse cost the
+    same), in the models the LP reduced (off: 1.0-1.7x faster at 100-200
+    points, but a median 13.5 s against 8.0 s over six 300-point seeds);
     ``workers``: CP-SAT workers on the whole graph when ``options.workers``
     is None (0 lets CP-SAT choose: one per core); ``reduced_workers`` and
     ``reduced_parameters`` (``(name, value)`` pairs): CP-SAT workers and
@@ -99,6 +103,7 @@ class CpsatTuning:
 
     hint: bool = True
     lp: bool = True
+    reversal: bool = False
     workers: int = DEFAULT_WORKERS
     reduced_workers: int = 1
     reduced_parameters: tuple = (("linearization_level", 2),)
@@ -170,6 +175,13 @@ class _Search:
         self.upper = simple_bound(self.cost, options.max_visits) if n else 0.0
         self.stats: dict = {"points": n, "arcs": int(arcs.sum())}
         self.used_units = 0.0  # CP-SAT deterministic time spent so far
+        # Every path better than the best known one has its reverse in the
+        # reduced arc sets too (same cost, same reduced-cost argument), so
+        # half of the orientations can go.
+        self.reversible = (
+            tuning.reversal and options.start is None and options.end is None
+            and bool(np.array_equal(self.cost, self.cost.T, equal_nan=True))
+        )
 
     # -- helpers -----------------------------------------------------------
 
@@ -291,6 +303,8 @@ class _Search:
             path = np.asarray(self.best_path)
             if path.size > 1:
                 keep[path[:-1], path[1:]] = True
+                if self.reversible:
+                    keep[path[1:], path[:-1]] = True
             stages += 1
             self.stats["stages"] = stages
             self.stats["cpsat_arcs"] = int(keep.sum())
@@ -317,7 +331,11 @@ class _Search:
         if stop - time.perf_counter() <= _MARGIN_S + 1.5 * load_s:
             return None, None  # no time to build the model and let CP-SAT load it
         t = time.perf_counter()
-        built = _build_model(self.cost, keep, opts, self.best_path, stop - _MARGIN_S)
+        reversal = reduced and self.reversible
+        hint = self.best_path
+        if reversal and hint and hint[0] > hint[-1]:
+            hint = hint[::-1]
+        built = _build_model(self.cost, keep, opts, hint, stop - _MARGIN_S, reversal)
         self.stats["build_s"] = round(self.stats.get("build_s", 0.0) + time.perf_counter() - t, 6)
         if built is None:
             return None, None
@@ -392,8 +410,10 @@ class _Progress(cp_model.CpSolverSolutionCallback):
         s.options.on_progress(Progress(s.elapsed(), best, max(bound, best)))
 
 
-def _build_model(cost, keep, options: SearchOptions, hint, build_deadline):
+def _build_model(cost, keep, options: SearchOptions, hint, build_deadline, reversal=False):
     """The circuit model over the arcs ``keep``; None when the clock ran out.
+
+    With ``reversal`` the first point's index is at most the last one's.
 
     Returns
     -------
@@ -436,6 +456,7 @@ def _build_model(cost, keep, options: SearchOptions, hint, build_deadline):
         if visits > 1:
             model.add_at_most_one(copies)
     loops = []
+    firsts, lasts = [], []
     for i in range(n):
         previous = None
         for c in range(visits):
@@ -448,12 +469,21 @@ def _build_model(cost, keep, options: SearchOptions, hint, build_deadline):
                 model.add_hint(used, c == 0 and i in hinted)
             # A trajectory starts at the first copy of its first point.
             if c == 0 and (start is None or start == i):
-                circuit.append((0, node(i, c), model.new_bool_var("")))
+                first = model.new_bool_var("")
+                circuit.append((0, node(i, c), first))
+                firsts.append((i, first))
             if end is None or end == i:
-                circuit.append((node(i, c), 0, model.new_bool_var("")))
+                last = model.new_bool_var("")
+                circuit.append((node(i, c), 0, last))
+                lasts.append((i, last))
     arc_vars = np.array([lit.index for _, _, lit in circuit], dtype=np.int64)
     arc_nodes = np.array([(u, v) for u, v, _ in circuit], dtype=np.int64).reshape(-1, 2)
     model.add_circuit(circuit + loops)
+    if reversal:
+        model.add(
+            cp_model.LinearExpr.weighted_sum([v for _, v in firsts], [i for i, _ in firsts])
+            <= cp_model.LinearExpr.weighted_sum([v for _, v in lasts], [i for i, _ in lasts])
+        )
     objective = cp_model.LinearExpr.weighted_sum(lits, coeffs)
     model.maximize(objective)
     max_moves = min(pairs, n * visits - 1)
