@@ -177,8 +177,8 @@ def plan_scene(
         graph = build_graph(scene)
     reach_s = time.perf_counter() - t0
 
-    solve = get_solver(solver)
-    remaining = max(0.05, spec.time_limit_s - reach_s)
+    solve = get_solver(solver)  # importing OR-Tools takes a good part of a second: it counts
+    remaining = max(0.05, spec.time_limit_s - (time.perf_counter() - t0))
     options = SearchOptions(
         start=None if spec.start is None else names.index(spec.start),
         end=None if spec.end is None else names.index(spec.end),

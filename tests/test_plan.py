@@ -1,0 +1,99 @@
+"""The plan pipeline and its result file: scene -> graph -> search, end to end."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from robtest.bench.instances import random_scene
+from robtest.errors import InfeasibleError, PlanFileError
+from robtest.plan import path_cost, plan_from_dict, plan_scene, search_spec_with
+from robtest.scene import load_scene, scene_from_dict
+from robtest.solve import SOLVERS
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "src" / "robtest" / "examples"
+
+
+@pytest.mark.parametrize("solver", sorted(SOLVERS))
+def test_result_file_follows_the_contract(solver):
+    scene = load_scene(EXAMPLES / "fig3.yaml")
+    plan, graph = plan_scene(scene, solver=solver)
+    data = plan.to_dict()
+    assert data["robtest"] == 1 and data["scene"] == "fig3"
+    assert data["status"] == "optimal"
+    assert data["path"] == [w["name"] for w in data["waypoints"]]
+    index = [scene.names.index(n) for n in data["path"]]
+    assert data["cost"] == pytest.approx(path_cost(scene.cost, index), abs=1e-6)
+    assert data["bound"] >= data["cost"] and data["gap"] == pytest.approx(0.0, abs=1e-9)
+    assert data["graph"] == {"points": 6, "arcs": graph.n_arcs, "density": round(graph.density, 6)}
+    for w, i in zip(data["waypoints"], index):
+        assert w["at"] == pytest.approx(scene.points[i].at.tolist())
+    assert set(data["time"]) == {"reach_s", "solve_s", "total_s"}
+
+
+def test_both_solvers_agree_on_the_bundled_cell():
+    scene = load_scene(EXAMPLES / "cell.yaml")
+    costs = {name: plan_scene(scene, solver=name)[0].cost for name in sorted(SOLVERS)}
+    assert len({round(c, 3) for c in costs.values()}) == 1, costs
+
+
+def test_result_file_reads_back_as_the_same_plan():
+    scene = load_scene(EXAMPLES / "cell.yaml")
+    plan, _ = plan_scene(scene)
+    data = plan.to_dict(deterministic=True)
+    again = plan_from_dict(json.loads(json.dumps(data))).to_dict(deterministic=True)
+    for key in ("scene", "status", "path", "waypoints", "program", "search", "check", "graph"):
+        assert again[key] == data[key], key
+
+
+def test_a_file_that_is_no_result_file_is_refused():
+    with pytest.raises(PlanFileError, match="not a robtest result file"):
+        plan_from_dict({"status": "optimal"})
+    with pytest.raises(PlanFileError, match=r"waypoints\[0\]\.at: expected 3 numbers"):
+        plan_from_dict({"robtest": 1, "status": "optimal", "waypoints": [{"name": "a", "at": [1, 2]}]})
+
+
+def test_overrides_replace_the_scene_search_and_unknown_points_are_refused():
+    scene = load_scene(EXAMPLES / "fig3.yaml")
+    spec = search_spec_with(scene.search, start="p10", end="p60", time_limit_s=None)
+    assert (spec.start, spec.end, spec.time_limit_s) == ("p10", "p60", scene.search.time_limit_s)
+    plan, _ = plan_scene(scene, spec)
+    assert plan.path[0] == "p10" and plan.path[-1] == "p60"
+    with pytest.raises(InfeasibleError, match="search.start: no point named 'p99'"):
+        plan_scene(scene, search_spec_with(scene.search, start="p99"))
+
+
+def test_min_cost_out_of_reach_is_infeasible_and_has_no_path():
+    scene = load_scene(EXAMPLES / "fig3.yaml")
+    best = plan_scene(scene)[0].cost
+    plan, _ = plan_scene(scene, search_spec_with(scene.search, min_cost=best + 1.0))
+    assert plan.status == "infeasible" and plan.path == () and plan.cost is None
+
+
+def test_time_contract_holds_end_to_end_on_300_points():
+    scene = scene_from_dict(random_scene(300, 8, seed=4))
+    limit = 3.0
+    plan, graph = plan_scene(scene, search_spec_with(scene.search, time_limit_s=limit))
+    assert plan.total_s <= limit + 0.5  # the contract, graph building and imports included
+    assert plan.status in ("feasible", "optimal") and len(plan.path) > 2
+    assert plan.bound >= plan.cost
+    assert np.isfinite(graph.cost[graph.arcs]).all()
+
+
+def test_deterministic_command_writes_the_same_bytes(tmp_path):
+    outputs = []
+    for k in range(2):
+        out = tmp_path / f"plan{k}.json"
+        subprocess.run(
+            [sys.executable, "-m", "robtest", "plan", str(EXAMPLES / "cell.yaml"),
+             "--deterministic", "--quiet", "--json", str(out)],
+            check=True,
+        )
+        outputs.append(out.read_bytes())
+    assert outputs[0] == outputs[1]
+    assert json.loads(outputs[0])["time"] == {"reach_s": 0.0, "solve_s": 0.0, "total_s": 0.0}
