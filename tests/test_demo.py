@@ -16,7 +16,8 @@ from robtest.solve.validate import check_path
 
 from test_emit_rapid import move_targets, structure_problems
 
-EXPECTED_FILES = {"plan.json", "graph.json", "cell_stress.mod", "cell_stress.script", "plan.png"}
+EXPECTED_FILES = {"plan.json", "graph.json", "cell_stress.mod", "cell_stress.script", "plan.png",
+                  "execution-miss.csv", "check-miss.png", "check-miss.xml"}
 
 
 @pytest.fixture(scope="module")
@@ -78,11 +79,12 @@ def test_demo_refuses_a_users_file(tmp_path, capsys):
 
 
 def test_steps_are_a_plain_list_others_can_extend():
-    assert [what for what, _ in STEPS][:5] == [
+    assert [what for what, _ in STEPS] == [
         "load the bundled cell",
         "check the output folder",
         "build the reachability graph",
         "search the trajectory of maximum cost",
-        "write programs, graph and picture",
+        "simulate executions and check them",
+        "write programs, graph, pictures and checks",
     ]
     assert all(callable(step) for _, step in STEPS)

@@ -37,6 +37,7 @@ class DemoRun:
     scene: Scene | None = None
     graph: Graph | None = None
     plan: Plan | None = None
+    files: dict[str, str | bytes] = field(default_factory=dict)
     written: list[Path] = field(default_factory=list)
 
 
@@ -53,7 +54,8 @@ def load_example(run: DemoRun) -> list[str]:
 
 def check_output_folder(run: DemoRun) -> list[str]:
     """Refuse at once, not after the search, when the folder holds files of the user's."""
-    check_output_dir(run.out_dir, output_names(run.scene.program.module, tuple(EMITTERS)), run.force)
+    names = output_names(run.scene.program.module, tuple(EMITTERS)) + list(DEMO_CHECK_FILES)
+    check_output_dir(run.out_dir, names, run.force)
     return []
 
 
@@ -81,29 +83,37 @@ def search_trajectory(run: DemoRun) -> list[str]:
     ]
 
 
-def write_files(run: DemoRun) -> list[str]:
-    """Write the result file, graph file, programs and picture into the output folder."""
-    files = plan_outputs(run.plan, run.graph, run.scene, targets=tuple(EMITTERS), deterministic=True)
-    run.written = write_output_dir(run.out_dir, files, force=run.force)
-    return [f"wrote      {path}" for path in run.written]
-
-
 #: The fault the demo's simulated execution suffers: it skips the middle point.
 DEMO_FAULTS = ("miss",)
 #: Failed moves the demo prints before it only counts the rest.
 DEMO_FAILURES_SHOWN = 4
+#: The faulty execution's log, its check picture (Fig. 6 style) and JUnit report.
+DEMO_CHECK_FILES = ("execution-miss.csv", "check-miss.png", "check-miss.xml")
 
 
 def check_simulated_executions(run: DemoRun) -> list[str]:
     """Simulate the program, faultless then with :data:`DEMO_FAULTS`, and judge both."""
+    import numpy as np
+
     from .check import check_execution, parse_fault, simulate
+    from .check.junit import junit_xml
+    from .check.plot import check_plot
+    from .check.trace import csv_from_trace
     from .emit.outputs import RESULT_NAME
 
     if len(run.plan.path) < 2:
         return ["check      nothing to execute: the trajectory has no move"]
     clean = check_execution(run.plan, simulate(run.plan))
     faults = [parse_fault(text) for text in DEMO_FAULTS]
-    faulty = check_execution(run.plan, simulate(run.plan, faults))
+    faulty_log = simulate(run.plan, faults)
+    faulty = check_execution(run.plan, faulty_log)
+    points = np.array([w.at for w in run.plan.waypoints], dtype=float)
+    log_name, plot_name, junit_name = DEMO_CHECK_FILES
+    run.files.update({
+        log_name: csv_from_trace(faulty_log),
+        plot_name: check_plot(faulty, points),
+        junit_name: junit_xml(faulty),
+    })
     lines = [
         f"check      simulated execution: {'PASS' if clean.passed else 'FAIL'}, "
         f"{len(clean.times_s)} samples, max deviation {clean.max_mm:.3f} mm",
@@ -116,11 +126,16 @@ def check_simulated_executions(run: DemoRun) -> list[str]:
                      f"{move.problems(faulty.thresholds)[0]}")
     if len(faulty.failed_moves) > DEMO_FAILURES_SHOWN:
         lines.append(f"           ... and {len(faulty.failed_moves) - DEMO_FAILURES_SHOWN} more")
-    plan_file = run.out_dir / RESULT_NAME
-    fault_options = " ".join(f"--fault {text}" for text in DEMO_FAULTS)
-    lines.append(f"           try: robtest simulate {plan_file} -o log.csv {fault_options} && "
-                 f"robtest check {plan_file} log.csv --plot check.png")
+    lines.append(f"           the picture: {run.out_dir / plot_name}; again: robtest check "
+                 f"{run.out_dir / RESULT_NAME} {run.out_dir / log_name} --plot check.png")
     return lines
+
+
+def write_files(run: DemoRun) -> list[str]:
+    """Write the result and graph files, programs, pictures and the faulty execution's check."""
+    files = plan_outputs(run.plan, run.graph, run.scene, targets=tuple(EMITTERS), deterministic=True)
+    run.written = write_output_dir(run.out_dir, {**files, **run.files}, force=run.force)
+    return [f"wrote      {path}" for path in run.written]
 
 
 #: The demo, in order: (what it does, step).
@@ -129,8 +144,8 @@ STEPS: list[tuple[str, Callable[[DemoRun], list[str]]]] = [
     ("check the output folder", check_output_folder),
     ("build the reachability graph", build_reachability_graph),
     ("search the trajectory of maximum cost", search_trajectory),
-    ("write programs, graph and picture", write_files),
     ("simulate executions and check them", check_simulated_executions),
+    ("write programs, graph, pictures and checks", write_files),
 ]
 
 
