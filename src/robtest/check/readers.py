@@ -198,18 +198,8 @@ def _samples(lines, header_no, source, delimiter, wanted, hint) -> tuple[np.ndar
         if len(fields) != len(names):
             raise LogFormatError(f"{source}:{number}: expected {len(names)} fields as in the "
                                  f"header, got {len(fields)}")
-        row = []
-        for column, i in zip(wanted, index):
-            try:
-                value = float(fields[i])
-            except ValueError:
-                raise LogFormatError(f"{source}:{number}: column {column}: not a number: "
-                                     f"{fields[i]!r}") from None
-            if not math.isfinite(value):
-                raise LogFormatError(f"{source}:{number}: column {column}: not a finite "
-                                     f"number: {fields[i]!r}")
-            row.append(value)
-        rows.append(row)
+        rows.append([_sample_value(fields[i], f"{source}:{number}: column {column}")
+                     for column, i in zip(wanted, index)])
         numbers.append(number)
     if len(rows) < 2:
         raise LogFormatError(f"{source}: {len(rows)} sample(s); a log needs at least 2")
@@ -283,18 +273,8 @@ def read_abb_lines(lines, header_no, source, layout: CsvLayout | None = None) ->
             if record[:1] != ["0"] or len(record) < 7:
                 raise LogFormatError(f"{source}:{number}: expected '# 0 <date> <time> <t> x y z "
                                      f"q1 q2 q3 q4', got '#{' '.join(record)}'")
-            row = []
-            for column, text in zip(("t", "x", "y", "z"), record[3:7]):
-                try:
-                    value = float(text)
-                except ValueError:
-                    raise LogFormatError(f"{source}:{number}: {column}: not a number: "
-                                         f"{text!r}") from None
-                if not math.isfinite(value):
-                    raise LogFormatError(f"{source}:{number}: {column}: not a finite number: "
-                                         f"{text!r}")
-                row.append(value)
-            rows.append(row)
+            rows.append([_sample_value(text, f"{source}:{number}: {column}")
+                         for column, text in zip(("t", "x", "y", "z"), record[3:7])])
             numbers.append(number)
     if len(rows) < 2:
         raise LogFormatError(f"{source}: {len(rows)} sample(s); a log needs at least 2")
@@ -303,3 +283,14 @@ def read_abb_lines(lines, header_no, source, layout: CsvLayout | None = None) ->
 
 #: Log format name -> reader of (lines, header line number, source, layout).
 LOG_FORMATS = {"csv": read_csv_lines, "rtde": read_rtde_lines, "abb": read_abb_lines}
+
+
+def _sample_value(text: str, where: str) -> float:
+    """``text`` as a finite float; LogFormatError naming ``where`` otherwise."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise LogFormatError(f"{where}: not a number: {text!r}") from None
+    if not math.isfinite(value):
+        raise LogFormatError(f"{where}: not a finite number: {text!r}")
+    return value
