@@ -53,3 +53,18 @@ def test_a_reader_that_leaves_early_gets_no_traceback():
     err = proc.stderr.read().decode()
     assert proc.wait(timeout=60) == 0
     assert "Traceback" not in err
+
+
+def test_plan_summary_shortens_a_long_path_but_counts_every_move(capsys, tmp_path):
+    from robtest.bench.instances import random_scene, scene_yaml
+
+    scene = tmp_path / "cell.yaml"
+    scene.write_text(scene_yaml(random_scene(40, 2, seed=1)))
+    assert main(["plan", str(scene), "--time-limit", "2", "--json", str(tmp_path / "p.json")]) == 0
+    line = next(l for l in capsys.readouterr().out.splitlines() if l.startswith("  path"))
+    import json
+
+    path = json.loads((tmp_path / "p.json").read_text())["path"]
+    assert len(path) > 16
+    assert f"... {len(path) - 16} more ..." in line and line.endswith(f"({len(path) - 1} moves)")
+    assert line.split()[1] == path[0] and path[-1] in line

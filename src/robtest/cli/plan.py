@@ -90,6 +90,10 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+#: Points of a long path the summary shows (the result file has them all).
+SUMMARY_PATH_POINTS = 16
+
+
 def summary(plan) -> str:
     """A few readable lines: status, cost, bound, gap, path, graph, times."""
     lines = [f"{plan.scene}: {plan.status} ({plan.solver})"]
@@ -99,7 +103,11 @@ def summary(plan) -> str:
         gap = f"  gap {plan.gap:.2%}" if plan.gap is not None else ""
         lines.append(f"  bound  {plan.bound:.3f}{gap}")
     if plan.path:
-        lines.append(f"  path   {' -> '.join(plan.path)}  ({len(plan.path) - 1} moves)")
+        shown = list(plan.path)
+        if len(shown) > SUMMARY_PATH_POINTS:
+            hidden = len(shown) - SUMMARY_PATH_POINTS
+            shown = shown[: SUMMARY_PATH_POINTS - 3] + [f"... {hidden} more ..."] + shown[-3:]
+        lines.append(f"  path   {' -> '.join(shown)}  ({len(plan.path) - 1} moves)")
     lines.append(
         f"  graph  {plan.graph_points} points, {plan.graph_arcs} arcs, density {plan.graph_density:.3f}"
     )
