@@ -14,6 +14,7 @@ __all__ = [
     "LogFormatError",
     "PlanFileError",
     "OutputError",
+    "FaultError",
 ]
 
 
@@ -64,3 +65,7 @@ class PlanFileError(RobtestError):
 
 class OutputError(RobtestError):
     """An output file cannot be written (exists and is not ours, no permission, ...)."""
+
+
+class FaultError(RobtestError):
+    """A ``--fault`` that cannot be applied (unknown kind, bad amount, ...)."""

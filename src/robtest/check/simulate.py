@@ -35,7 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import RobtestError
+from ..errors import FaultError
 from ..plan import Plan
 from .motion import IdealTrajectory, ideal_trajectory, trajectory_through
 from .trace import Trace
@@ -52,10 +52,6 @@ __all__ = [
 
 #: How long an overshoot lasts (out past the point and back), s.
 OVERSHOOT_S = 0.1
-
-
-class FaultError(RobtestError):
-    """A ``--fault`` that cannot be applied (unknown kind, bad amount, ...)."""
 
 
 @dataclass(frozen=True)
