@@ -6,10 +6,6 @@ FREE/BLOCKED/UNDECIDED codes the graph is built from and the registry of
 tests by shape kind, :mod:`.frames` rotations.
 """
 
-# robtest.scene validates points with this package's distances while this
-# package's modules use the scene model: loading the scene package first lets
-# either be imported first without a circular-import failure.
-from .. import scene as _scene  # noqa: F401
 from .frames import matrix_from_quaternion
 from .segments import point_distance, segment_distance, segment_sq_distance
 from .status import (
