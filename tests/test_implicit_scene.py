@@ -190,3 +190,37 @@ def test_docstring_examples():
 
     failures, tried = doctest.testmod(module, raise_on_error=False)[:2]
     assert tried > 0 and failures == 0
+
+
+def _saddle_scene(**limits):
+    # x y along a -> b is -(500 - 1000 t)^2 <= 0: free, but only bisection shows it
+    zone = {"inequalities": ["x*y >= 1000"], "box": [[-600, 600], [-600, 600], [-10, 10]], **limits}
+    return scene_from_dict({
+        "robtest": 1,
+        "workspace": {"sphere": {"center": [0, 0, 0], "radius": 1000}},
+        "zones": [{"name": "saddle", "implicit": zone}],
+        "points": [{"name": "a", "at": [-500, 500, 0]}, {"name": "b", "at": [500, -500, 0]}],
+    })
+
+
+def test_scene_sets_the_refutation_limits_of_a_zone():
+    from robtest.graph.build import build_graph
+
+    default = build_graph(_saddle_scene())
+    starved = build_graph(_saddle_scene(max_boxes=1))
+    coarse = build_graph(_saddle_scene(precision=1e4))
+    stats = {name: next(s for s in g.zone_stats if s.name == "saddle")
+             for name, g in (("default", default), ("starved", starved), ("coarse", coarse))}
+    assert (stats["default"].free, stats["default"].undecided) == (1, 0) and default.n_arcs == 2
+    assert (stats["starved"].free, stats["starved"].undecided) == (0, 1) and starved.n_arcs == 0
+    assert (stats["coarse"].free, stats["coarse"].undecided) == (0, 1)
+
+
+@pytest.mark.parametrize("limits, message", [
+    ({"precision": 0}, r"zones\[0\]\.implicit\.precision: must be > 0, got 0"),
+    ({"max_boxes": 0}, r"zones\[0\]\.implicit\.max_boxes: must be an integer >= 1, got 0"),
+    ({"max_boxes": 2.5}, r"zones\[0\]\.implicit\.max_boxes: must be an integer"),
+])
+def test_bad_refutation_limits_are_located(limits, message):
+    with pytest.raises(SceneError, match=message):
+        _saddle_scene(**limits)

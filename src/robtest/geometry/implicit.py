@@ -77,8 +77,13 @@ class RefutationLimits:
     ``max_boxes``: contractions allowed per segment before it is undecided.
     """
 
-    precision_mm: float = 1e-3
-    max_boxes: int = 4000
+    precision_mm: float = Implicit.precision_mm
+    max_boxes: int = Implicit.max_boxes
+
+    @classmethod
+    def of(cls, shape: Implicit) -> "RefutationLimits":
+        """The limits a scene set on ``shape`` (its ``precision`` and ``max_boxes``)."""
+        return cls(shape.precision_mm, shape.max_boxes)
 
 
 DEFAULT_LIMITS = RefutationLimits()
@@ -489,7 +494,7 @@ def implicit_zone_status(
     >>> implicit_zone_status(tank, a, b).tolist()
     [1, 0]
     """
-    return compile_region(shape).zone_status(a, b)
+    return compile_region(shape).zone_status(a, b, RefutationLimits.of(shape))
 
 
 def implicit_workspace_status(shape: Implicit, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -512,7 +517,7 @@ def implicit_workspace_status(shape: Implicit, a: np.ndarray, b: np.ndarray) -> 
     >>> implicit_workspace_status(reach, a, b).tolist()
     [0, 1]
     """
-    return compile_region(shape).workspace_status(a, b)
+    return compile_region(shape).workspace_status(a, b, RefutationLimits.of(shape))
 
 
 def implicit_point_distance(points: np.ndarray, shape: Implicit) -> np.ndarray:

@@ -5,7 +5,9 @@ reads into :class:`~.model.Implicit`, the region where every inequality over
 ``x, y, z`` holds (inside ``box`` when given). Each text is parsed here, so a
 loaded scene's inequalities are always valid; a syntax error is reported at
 ``inequalities[i]`` with its column (``col 12: expected ')'``). The box needs
-``low < high`` on every axis.
+``low < high`` on every axis. Optional ``precision`` (mm, > 0, default
+0.001) and ``max_boxes`` (>= 1, default 4000) bound the interval solver's
+work per move.
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ __all__ = ["parse_implicit"]
 
 
 def parse_implicit(f: Field) -> Implicit | None:
-    """``{inequalities: [...], box?: [[lo, hi], [lo, hi], [lo, hi]]}``.
+    """``{inequalities: [...], box?: [[lo, hi], [lo, hi], [lo, hi]], precision?, max_boxes?}``.
 
     Examples
     --------
@@ -32,13 +34,15 @@ def parse_implicit(f: Field) -> Implicit | None:
     >>> problems.items
     ["zones[0].implicit.inequalities[0]: col 18: expected ')', found the end of the text"]
     """
-    if not f.mapping(required=("inequalities",), optional=("box",)):
+    if not f.mapping(required=("inequalities",), optional=("box", "precision", "max_boxes")):
         return None
     texts = _inequalities(f.at("inequalities"))
     box = _box(f.at("box"))
-    if texts is None or box is False:
+    precision = f.at("precision").number(above=0, default=Implicit.precision_mm)
+    max_boxes = f.at("max_boxes").integer(minimum=1, default=Implicit.max_boxes)
+    if texts is None or box is False or precision is None or max_boxes is None:
         return None
-    return Implicit(inequalities=texts, box=box)
+    return Implicit(inequalities=texts, box=box, precision_mm=precision, max_boxes=max_boxes)
 
 
 def _inequalities(f: Field) -> tuple[str, ...] | None:

@@ -84,6 +84,8 @@ class Implicit:
 
     inequalities: tuple[str, ...]
     box: np.ndarray | None = None
+    precision_mm: float = 1e-3
+    max_boxes: int = 4000
 
 
 Shape = Union[Sphere, Box, Cylinder, Capsule, Implicit]
