@@ -41,6 +41,7 @@ can prefix its own location.
 from __future__ import annotations
 
 import math
+import operator
 import re
 from dataclasses import dataclass
 from typing import Callable
@@ -231,6 +232,11 @@ class Negate(Expr):
         return f"(-{self.operand})"
 
 
+#: The operators numpy arrays and codac expressions share; ``/`` differs
+#: (numpy needs care where the divisor is 0).
+_ARITHMETIC = {"+": operator.add, "-": operator.sub, "*": operator.mul}
+
+
 def _numpy_divide(u, v):
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.where(v != 0, np.divide(u, np.where(v != 0, v, 1.0)), np.nan)
@@ -257,25 +263,15 @@ class BinaryOp(Expr):
         u = np.asarray(self.left.evaluate(coords), dtype=float)
         v = np.asarray(self.right.evaluate(coords), dtype=float)
         # overflow gives inf and inf - inf gives NaN, as intended: no warning
+        if self.op == "/":
+            return _numpy_divide(u, v)
         with np.errstate(over="ignore", invalid="ignore"):
-            if self.op == "+":
-                return u + v
-            if self.op == "-":
-                return u - v
-            if self.op == "*":
-                return u * v
-        return _numpy_divide(u, v)
+            return _ARITHMETIC[self.op](u, v)
 
     def to_codac(self, coords):
         u = self.left.to_codac(coords)
         v = self.right.to_codac(coords)
-        if self.op == "+":
-            return u + v
-        if self.op == "-":
-            return u - v
-        if self.op == "*":
-            return u * v
-        return u / v
+        return (_ARITHMETIC.get(self.op) or operator.truediv)(u, v)
 
     def __str__(self):
         return f"({self.left} {self.op} {self.right})"
