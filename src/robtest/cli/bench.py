@@ -31,6 +31,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     for name, bench in BENCHMARKS.items():
         q = sub.add_parser(name, help=bench.help, description=bench.help)
         bench.add_arguments(q)
+        q.add_argument("--force", action="store_true",
+                       help="replace the files it writes even if robtest did not write them")
         q.set_defaults(bench_run=bench.run)
 
 
@@ -117,7 +119,7 @@ def bench_reach(args: argparse.Namespace) -> int:
     figures = measure(args.points, args.zones, args.seed, args.baseline_pairs, args.repeat)
     print(report(figures))
     if args.json:
-        write_outputs({args.json: json_text(figures)})
+        write_outputs({args.json: json_text(figures)}, force=args.force)
     return 0
 
 
@@ -158,7 +160,7 @@ def bench_search(args: argparse.Namespace) -> int:
     result = run_benchmark(search_config(args), on_run=lambda record: print(run_line(record), flush=True))
     print(report(result))
     if args.json:
-        write_outputs({args.json: json_text(result)})
+        write_outputs({args.json: json_text(result)}, force=args.force)
     return 0
 
 
@@ -199,7 +201,7 @@ def bench_paper(args: argparse.Namespace) -> int:
     config = paper_config(args)
     bar = StepBar()
     try:
-        result = run_paper(config, args.output, on_step=bar)
+        result = run_paper(config, args.output, on_step=bar, force=args.force)
     finally:
         bar.close()
     figures = paper_figures()
@@ -244,7 +246,7 @@ def bench_check(args: argparse.Namespace) -> int:
     figures = measure(args.rows, args.seed, args.repeat)
     print(report(figures))
     if args.json:
-        write_outputs({args.json: json_text(figures)})
+        write_outputs({args.json: json_text(figures)}, force=args.force)
     return 0
 
 

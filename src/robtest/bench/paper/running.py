@@ -86,7 +86,7 @@ def _search(graph, solver: str, time_limit_s: float) -> dict:
     }
 
 
-def run_paper(config: PaperConfig, out_dir: str | Path, on_step=None) -> PaperResult:
+def run_paper(config: PaperConfig, out_dir: str | Path, on_step=None, force: bool = False) -> PaperResult:
     """Run (or resume) the paper's benchmark and write its tables and plot.
 
     Parameters
@@ -96,6 +96,8 @@ def run_paper(config: PaperConfig, out_dir: str | Path, on_step=None) -> PaperRe
         Folder for ``runs.json`` and the files of :func:`.writing.paper_files`.
     on_step : callable, optional
         ``on_step(done, total, label)`` before each step, for a progress bar.
+    force : bool
+        Replace report files in ``out_dir`` that robtest did not write.
 
     Returns
     -------
@@ -132,7 +134,7 @@ def run_paper(config: PaperConfig, out_dir: str | Path, on_step=None) -> PaperRe
         merged = {**kept, **runs}
         document = runs_document(config, merged.values(), environment())
         # the runs file was read and recognised above (load_runs refuses any other)
-        write_outputs({runs_path: json_text(document)}, known=[runs_path])
+        write_outputs({runs_path: json_text(document)}, known=[runs_path], force=force, folders=[out])
 
     for size, k, seed in wanted:
         graph_key = (size, seed, GRAPH_METHOD, None)
@@ -171,5 +173,6 @@ def run_paper(config: PaperConfig, out_dir: str | Path, on_step=None) -> PaperRe
     t1 = table1_rows(used, config, figures)
     f7 = fig7_rows(used, config, figures)
     files = paper_files(t1, f7, config, figures, environment())
-    written = write_outputs({out / name: content for name, content in files.items()})
+    written = write_outputs({out / name: content for name, content in files.items()}, force=force,
+                            folders=[out])
     return PaperResult(used, new, (runs_path, *written))
