@@ -294,3 +294,32 @@ def test_property_the_arm_keeps_its_limits_and_reaches_every_point(cell):
     stops = tcp.radii_mm == 0
     np.testing.assert_allclose(arm.joints_at(arm.arrival_s[stops]), planned[stops], rtol=0,
                                atol=1e-5)
+
+
+def test_a_dh_arm_follows_its_plan_too():
+    """The UR5e (DH, IK-Geo): the plan's joints made here by IK, each the previous' nearest winding."""
+    from robtest.arm.kinematics import ArmKinematics, pose_matrices
+    from robtest.check.simulate import parse_fault, simulation
+    from robtest.check.compare import check_execution
+    from robtest.check.jointpath import joint_model_of
+    from robtest.plan import Plan, Waypoint
+    from robtest.scene.model import ProgramSpec, SearchSpec
+
+    kin = ArmKinematics(arm_by_name("ur5e"))
+    points = np.array([[400, -200, 300], [400, 200, 300], [300, 0, 500], [450, -100, 250.0]])
+    down = np.tile([0.0, 1.0, 0.0, 0.0], (4, 1))
+    joints = kin.solve(pose_matrices(points, down))[:, 0]
+    for k in range(1, len(joints)):
+        joints[k] = joints[k - 1] + wrap_deg(joints[k] - joints[k - 1])
+    waypoints = tuple(Waypoint(f"p{i}", tuple(p), tuple(o), tuple(q))
+                      for i, (p, o, q) in enumerate(zip(points, down, joints)))
+    plan = Plan("ur", "feasible", None, None, tuple(w.name for w in waypoints), waypoints,
+                ProgramSpec(speed="v500"), SearchSpec(), arm="ur5e")
+    model = joint_model_of(plan)
+    clean = simulation(plan).trace
+    np.testing.assert_allclose(model.tcp_from_joints(clean.joints_deg)[0], clean.positions_mm,
+                               rtol=0, atol=1e-6)
+    assert check_execution(plan, clean, joint_model=model).passed
+    offset = simulation(plan, [parse_fault("joint-offset:3:2")]).trace
+    report = check_execution(plan, offset, joint_model=model)
+    assert {name for m in report.moves for name in m.failed} == {"joint_position"}
