@@ -114,6 +114,8 @@ def pair_moves(kin: ArmKinematics, tcp, margins: Margins, speed_mm_s: float, spe
 def node_arcs(kin: ArmKinematics, nodes: Nodes, pairs: PairMoves, margins: Margins) -> Arcs:
     """Every feasible node-to-node move, both directions of every pair.
 
+    Point pairs absent from ``pairs`` (blocked before the arm was asked) have no arcs.
+
     Examples
     --------
     >>> from robtest.arm.catalog import arm_by_name
@@ -133,7 +135,8 @@ def node_arcs(kin: ArmKinematics, nodes: Nodes, pairs: PairMoves, margins: Margi
     src, dst, pair, rev = [], [], [], []
     for n in range(len(nodes)):
         i, s = int(nodes.point[n]), int(nodes.slot[n])
-        others = [j for j in range(int(nodes.point.max()) + 1) if j != i and (j, s) in index]
+        others = [j for j in range(int(nodes.point.max()) + 1)
+                  if j != i and (j, s) in index and (min(i, j), max(i, j)) in pair_of]
         if not others:
             continue
         ks = np.array([pair_of[(min(i, j), max(i, j))] for j in others])

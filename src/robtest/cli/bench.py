@@ -309,6 +309,29 @@ def bench_kinematics(args: argparse.Namespace) -> int:
     return 0
 
 
+# -- collide ----------------------------------------------------------------------------
+
+
+def collide_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--points", type=sizes, default=(100, 300), metavar="N,N,...",
+                   help="cell sizes (default 100,300)")
+    p.add_argument("--seed", type=int, default=1, metavar="S", help="cell seed (default 1)")
+    p.add_argument("--compare", type=whole_number(0), default=200, metavar="M",
+                   help="paths of the first cell checked by sampling (default 200)")
+    p.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
+
+
+def bench_collide(args: argparse.Namespace) -> int:
+    from ..bench.collide import measure, report
+    from ..io import json_text, write_outputs
+
+    figures = measure(args.points, args.seed, args.compare)
+    print(report(figures))
+    if args.json:
+        write_outputs({args.json: json_text(figures)})
+    return 0
+
+
 # -- campaign ---------------------------------------------------------------------------
 
 
@@ -351,6 +374,9 @@ BENCHMARKS: dict[str, Benchmark] = {
                        check_arguments, bench_check),
     "kinematics": Benchmark("IK targets and certified moves per second on an arm, against a sampled check",
                             kinematics_arguments, bench_kinematics),
+    "collide": Benchmark("the arm's links and mesh zones: node arcs decided per second at 100 and 300 points "
+                         "on a cell of 10 zones and 2 meshes, against a sampled check",
+                         collide_arguments, bench_collide),
     "campaign": Benchmark("a campaign on 2 workers against the serial loop; a 10,000-point graph in row ranges",
                           campaign_arguments, bench_campaign),
     "picture": Benchmark("the plan picture, graph picture and HTML report at 14, 300 and 1,000 points, "
