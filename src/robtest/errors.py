@@ -41,6 +41,7 @@ __all__ = [
     "CampaignError",
     "GraphFileError",
     "MotionError",
+    "MeshError",
 ]
 
 
@@ -194,3 +195,19 @@ class MotionError(RobtestError):
     jump), or joints at the points a turn away from where the continuous
     motion gets: found when the arm's motion is simulated or timed.
     """
+
+
+class MeshError(RobtestError):
+    """A mesh file (STL, OBJ) cannot be read as a triangle mesh: damaged, truncated, empty.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong, without the file's name (the scene adds where).
+    line : int, optional
+        The 1-based line of a text file where it is wrong, when known.
+    """
+
+    def __init__(self, message: str, line: int | None = None):
+        self.line = line
+        super().__init__(message)

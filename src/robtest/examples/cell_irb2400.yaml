@@ -23,6 +23,8 @@ zones:
   - name: pipe
     capsule: {from: [-600, 900, 1300], to: [1400, 900, 1300], radius: 60}
 clearance: 20
+# the arm's links are checked against every zone but the arm's own column (docs/collisions.md)
+arm_links: {ignore_zones: [robot]}
 points:                                                # the torch down unless an orientation is given
   - {name: p10, at: [800, -350, 300]}
   - {name: p20, at: [1000, -150, 300]}

@@ -61,7 +61,7 @@ from ..scene.model import Scene
 from ..scene.program import ORIENTATION_SPEED_DEG_S, speed_mm_s
 from .model import Graph, ZoneStats
 
-__all__ = ["ArcBatch", "ArcFilter", "DEFAULT_ARC_FILTERS", "ArmDecisions", "build_arm_graph",
+__all__ = ["ArcBatch", "ArcFilter", "default_arc_filters", "ArmDecisions", "build_arm_graph",
            "decide_scene_moves", "scene_poses", "scene_nodes", "node_names", "ARM_METHOD"]
 
 #: How the arm's moves are decided (the graph summary's method column).
@@ -116,8 +116,12 @@ class ArcFilter:
     check: Callable[[ArcBatch], np.ndarray]
 
 
-#: The filters every arm graph applies (none yet; link collisions will be one).
-DEFAULT_ARC_FILTERS: tuple[ArcFilter, ...] = ()
+def default_arc_filters(scene: Scene) -> tuple[ArcFilter, ...]:
+    """The filters every arm graph applies: the arm's links against the zones and each other."""
+    from ..collide.arcs import LinkFilter
+
+    links = LinkFilter(scene)
+    return (ArcFilter(links.reasons, links),)
 
 
 @dataclass(frozen=True, eq=False)
@@ -207,7 +211,7 @@ def _reason_table(arm0: int) -> np.ndarray:
 
 
 def build_arm_graph(scene: Scene, first: np.ndarray, zone_stats: tuple[ZoneStats, ...] = (),
-                    arc_filters: Sequence[ArcFilter] = DEFAULT_ARC_FILTERS) -> Graph:
+                    arc_filters: Sequence[ArcFilter] = ()) -> Graph:
     """The configuration graph of ``scene`` (see the module's contract).
 
     Parameters

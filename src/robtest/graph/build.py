@@ -117,7 +117,7 @@ def build_graph(
         the graph is the same.
     arc_filters : sequence of ArcFilter, optional
         With an arm: the per-arc checks after the arm's decision
-        (:data:`robtest.graph.arm.DEFAULT_ARC_FILTERS` when None).
+        (:func:`robtest.graph.arm.default_arc_filters` when None: the arm's links).
 
     Returns
     -------
@@ -165,9 +165,9 @@ def build_graph(
         )
 
     if scene.arm is not None:
-        from .arm import DEFAULT_ARC_FILTERS, build_arm_graph
+        from .arm import build_arm_graph, default_arc_filters
 
-        filters = DEFAULT_ARC_FILTERS if arc_filters is None else tuple(arc_filters)
+        filters = default_arc_filters(scene) if arc_filters is None else tuple(arc_filters)
         return build_arm_graph(scene, blocked_by, tuple(t.stats() for t in tallies), filters)
     cost = np.asarray(scene.cost, dtype=float)
     no_cost = (blocked_by < 0) & np.isnan(cost)
@@ -271,7 +271,8 @@ def _tests(workspace, zones, clearance: float) -> tuple[list, list]:
         bounds = kind.bounds(z.shape)
         grown = None if bounds is None else (bounds[0] - clearance, bounds[1] + clearance)
         tests.append(_Test(kind.zone_test, z.shape, clearance, grown))
-        tallies.append(_Tally(z.name, kind.method))
+        method = kind.method if kind.describe is None else f"{kind.method}, {kind.describe(z.shape)}"
+        tallies.append(_Tally(z.name, method))
     return tests, tallies
 
 

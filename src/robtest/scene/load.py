@@ -25,9 +25,10 @@ from ..shapes import workspace_kinds, zone_kinds
 from .arm import ARM_KEYS, check_reach, parse_arm
 from .costs import parse_cost
 from .fields import Field, Problems, describe, format_number
-from .files import read_file_text
+from .files import FileAccess, read_file_text
 from .limits import DEFAULT_LIMITS, MAX_LENGTH_MM, ReadLimits, format_bytes, pair_memory_bytes
 from ..arm.moves import arm_blockers
+from .links import ARM_LINKS_KEY, parse_arm_links
 from .model import Scene, Zone
 from .program import VMAX
 from .points import PointEntry, parse_points, unique_points
@@ -43,7 +44,7 @@ FORMAT_VERSION = 1
 RESERVED_ZONE_NAMES = ("workspace", "cost")
 
 _REQUIRED = ("robtest", "workspace", "points")
-_OPTIONAL = ("name", "zones", "clearance", "cost", "search", "program", "check") + ARM_KEYS
+_OPTIONAL = ("name", "zones", "clearance", "cost", "search", "program", "check") + ARM_KEYS + (ARM_LINKS_KEY,)
 
 
 def load_scene(path: str | Path, *, limits: ReadLimits | None = None) -> Scene:
@@ -134,7 +135,7 @@ def _build(
     data, problems: Problems, base_dir: Path | None, source: str | None, default_name: str,
     limits: ReadLimits,
 ) -> Scene:
-    root = Field(data, (), problems)
+    root = Field(data, (), problems, FileAccess(base_dir, limits.max_file_bytes))
     if not isinstance(data, dict):
         # not the text itself: a file given as a scene by mistake is not printed
         what = ("nothing (an empty file?)" if data is None else
@@ -160,6 +161,7 @@ def _build(
     check = parse_check(root.at("check"))
     arm = parse_arm(root)
     _check_arm_needs(root, arm, arm_cost, program)
+    arm_links = parse_arm_links(root, arm is not None, tuple(z.name for z in zones if z is not None))
     check_reach(entries, arm, program.orientation)
     problems.raise_if_any()
     return Scene(
@@ -177,6 +179,7 @@ def _build(
         lines=problems.lines,
         arm=arm,
         arm_cost=arm_cost,
+        arm_links=arm_links,
     )
 
 
