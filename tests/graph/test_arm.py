@@ -14,7 +14,7 @@ import robtest.graph.arm as arm_graph
 from robtest.arm.kinematics import ArmKinematics, poses_from_matrices
 from robtest.arm.moves import arm_blockers
 from robtest.errors import SceneError
-from robtest.graph.arm import ArcFilter, scene_poses
+from robtest.graph.arm import ArcFilter, default_arc_filters, scene_poses
 from robtest.graph.build import build_graph
 from robtest.io import json_text
 from robtest.scene import load_scene, scene_from_dict
@@ -143,7 +143,8 @@ def test_the_graph_file_names_nodes_and_the_arms_reasons():
     assert [n["point"] for n in data["nodes"]] == [scene.names[i] for i in g.point_of]
     assert all(n["name"].startswith(n["point"] + "/") for n in data["nodes"])
     reasons = {r for _, _, r in data["blocked"]}
-    assert reasons <= set(arm_blockers()) | {z.name for z in scene.zones} | {"workspace", "cost"}
+    links = set(default_arc_filters(scene)[0].reasons)
+    assert reasons <= set(arm_blockers()) | {z.name for z in scene.zones} | {"workspace", "cost"} | links
     assert {"configuration change", "robot", "cost"} <= reasons and any(r.endswith(" limit") for r in reasons)
     node = {n["name"]: n for n in data["nodes"]}
     for a, b, c in data["arcs"][:20]:
