@@ -36,6 +36,10 @@ Formats (:data:`LOG_FORMATS`):
   Cartesian record is paired with the joint record of the same ``t``; a
   log of joint records alone is read too.
 
+- ``abb_mpe``: abb_motion_program_exec's joint log (``timestamp,cmd_num,J1..J6``,
+  s and degrees fixed by the library; :mod:`.abb_mpe_log`). ``auto`` reads it
+  as ``csv``, detecting the units.
+
 ``auto`` picks ``abb`` when the first non-blank line is a ``# 0`` or ``# 1``
 record, ``rtde`` when the header has ``timestamp`` and an
 ``actual_TCP_pose_`` or ``actual_q_`` column, else ``csv``.
@@ -614,4 +618,12 @@ def _paired_joints(times: np.ndarray, angles: np.ndarray, joint_numbers: np.ndar
 
 
 #: Log format name -> reader of (lines, header line number, source, layout, declared units).
-LOG_FORMATS = {"csv": read_csv_lines, "rtde": read_rtde_lines, "abb": read_abb_lines}
+def read_abb_mpe(lines: Lines, header_no: int, source: str, layout: CsvLayout | None = None,
+                 declared: Units | None = None) -> Trace:
+    """The ``abb_mpe`` format: abb_motion_program_exec's joint log (:mod:`.abb_mpe_log`)."""
+    from .abb_mpe_log import read_abb_mpe_lines
+
+    return read_abb_mpe_lines(lines, header_no, source, layout, declared)
+
+
+LOG_FORMATS = {"csv": read_csv_lines, "rtde": read_rtde_lines, "abb": read_abb_lines, "abb_mpe": read_abb_mpe}

@@ -157,7 +157,7 @@ def _build(
     positions = np.stack([p.at for p in points]) if points else np.zeros((0, 3))
     cost_kind, cost, arm_cost = parse_cost(root.at("cost"), names, positions, base_dir, limits)
     search = parse_search(root.at("search"), names)
-    program = parse_program(root.at("program"))
+    program = parse_program(root.at("program"), names=names)
     check = parse_check(root.at("check"))
     arm = parse_arm(root)
     _check_arm_needs(root, arm, arm_cost, program)
@@ -180,6 +180,7 @@ def _build(
         arm=arm,
         arm_cost=arm_cost,
         arm_links=arm_links,
+        warnings=tuple(problems.warnings),
     )
 
 

@@ -24,6 +24,9 @@ __all__ = [
     "ProgramSpec",
     "CheckSpec",
     "Scene",
+    "FrameSpec",
+    "Payload",
+    "MoveSetting",
     "DEFAULT_ORIENTATION",
 ]
 
@@ -41,11 +44,18 @@ class Zone:
 
 @dataclass(frozen=True, eq=False)
 class Point:
-    """A named target: ``at`` ``(3,) float`` mm, ``orientation`` (w, x, y, z) or None."""
+    """A named target: ``at`` ``(3,) float`` mm, ``orientation`` (w, x, y, z) or None.
+
+    ``config`` is the arm configuration the target wants, as ABB's confdata
+    ``(cf1, cf4, cf6, cfx)`` (a RAPID module's robtarget gives it), or None:
+    any configuration. The arm graph keeps, of the point's nodes, those with
+    that confdata (:func:`robtest.arm.configurations.wanted_nodes`).
+    """
 
     name: str
     at: np.ndarray
     orientation: tuple[float, float, float, float] | None = None
+    config: tuple[int, int, int, int] | None = None
 
 
 @dataclass(frozen=True)
@@ -64,14 +74,53 @@ class SearchSpec:
 
 
 @dataclass(frozen=True)
+class FrameSpec:
+    """A frame given in a scene: ``at`` ``(x, y, z)`` mm and ``orientation`` ``(w, x, y, z)`` unit."""
+
+    at: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    orientation: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
+
+    @property
+    def is_identity(self) -> bool:
+        return self.at == (0.0, 0.0, 0.0) and self.orientation == (1.0, 0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class Payload:
+    """What the tool carries: ``mass_kg`` > 0 and its centre of gravity ``cog_mm`` in the flange frame."""
+
+    mass_kg: float
+    cog_mm: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class MoveSetting:
+    """Speed and zone of the moves arriving at point ``to`` (from ``from_`` only, when given).
+
+    ``speed``/``zone`` as :class:`ProgramSpec`'s, None to keep the default.
+    """
+
+    to: str
+    from_: str | None = None
+    speed: str | float | None = None
+    zone: str | None = None
+
+
+@dataclass(frozen=True)
 class ProgramSpec:
     """How a trajectory becomes a robot program.
 
     ``speed`` is a RAPID speeddata name (``v5`` ... ``v7000``, ``vmax``) or a
-    number in mm/s; ``zone`` a zonedata name (``fine``, ``z0`` ... ``z200``);
-    ``orientation`` the tool orientation for points that have none;
-    ``acceleration_mm_s2`` the TCP acceleration used by the simulator and by
-    URScript's ``a=``.
+    number in mm/s; ``zone`` a zonedata name (``fine``, ``z0`` ... ``z200``):
+    the defaults of every move, which ``moves`` overrides move by move (see
+    :func:`robtest.scene.program.move_settings`); ``orientation`` the tool
+    orientation for points that have none; ``acceleration_mm_s2`` the TCP
+    acceleration used by the simulator and written into programs.
+    ``tool``/``wobj`` name the tool and the work object; ``tool_frame`` is
+    the TCP in the flange frame when the scene gives it in ``program.tool``
+    (a scene with an arm gives it in ``tool:`` instead), ``wobj_frame`` the
+    work object's frame in the scene frame (a ``wobj`` given by name alone is
+    the scene frame itself). ``payload`` the tool's load, or None.
     """
 
     module: str = "robtest_trajectory"
@@ -81,6 +130,10 @@ class ProgramSpec:
     wobj: str | None = None
     orientation: tuple[float, float, float, float] = DEFAULT_ORIENTATION
     acceleration_mm_s2: float = 2000.0
+    tool_frame: FrameSpec | None = None
+    wobj_frame: FrameSpec | None = None
+    payload: Payload | None = None
+    moves: tuple[MoveSetting, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -106,7 +159,8 @@ class Scene:
     made after loading to say where (``robtest.plan.check_request``).
     ``arm`` the arm the scene names (its base, tool and margins), or None for
     the plain TCP model; ``arm_links`` the scene's adjustments of the arm's
-    link capsules (None: the defaults).
+    link capsules (None: the defaults). ``warnings`` are located like problems:
+    what was read but left out (targets of a RAPID module that have no value).
     """
 
     name: str
@@ -124,6 +178,7 @@ class Scene:
     arm_cost: ArmCost | None = None
     arm_links: LinkSpec | None = None
     lines: dict = field(default_factory=dict, repr=False)
+    warnings: tuple[str, ...] = ()
 
     @property
     def names(self) -> tuple[str, ...]:
