@@ -162,7 +162,7 @@ def test_the_configuration_graph_is_symmetric_with_a_symmetric_cost():
 @pytest.mark.slow
 def test_every_arc_of_the_bundled_cell_is_followed_by_an_independent_ik():
     scene = load_scene(CELL)
-    g = build_graph(scene)
+    g = build_graph(scene, arc_filters=())  # the reference knows nothing of the links
     kin = ArmKinematics.of(scene.arm)
     tcp = scene_poses(scene)
     margins = scene.arm.margins
@@ -190,7 +190,7 @@ def test_some_arcs_of_the_bundled_cell_against_an_independent_ik():
 
 def test_an_arc_filter_blocks_with_its_own_reason():
     scene = load_scene(CELL)
-    plain = build_graph(scene)
+    plain = build_graph(scene, arc_filters=())  # the arm's decision alone, without the link check
     seen = []
 
     def low_moves(batch):
@@ -227,7 +227,7 @@ def test_the_graphs_arcs_are_those_of_the_plain_node_by_node_reference():
     from robtest.scene.program import speed_mm_s
 
     scene = load_scene(CELL)
-    g = build_graph(scene)
+    g = build_graph(scene, arc_filters=())  # the reference knows nothing of the links
     kin = ArmKinematics.of(scene.arm)
     tcp = scene_poses(scene)
     margins = scene.arm.margins

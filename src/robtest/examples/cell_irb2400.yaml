@@ -21,7 +21,7 @@ zones:
   - name: lamp
     sphere: {center: [400, 800, 1400], radius: 150}
   - name: pipe
-    capsule: {from: [-600, 900, 1300], to: [1400, 900, 1300], radius: 60}
+    capsule: {from: [-600, 900, 1450], to: [1400, 900, 1450], radius: 60}
 clearance: 20
 # the arm's links are checked against every zone but the arm's own column (docs/collisions.md)
 arm_links: {ignore_zones: [robot]}
