@@ -40,7 +40,7 @@ import tempfile
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, BinaryIO
 
 import orjson
 
@@ -53,6 +53,7 @@ if TYPE_CHECKING:  # numpy is imported only where rows are encoded: start-up sta
 __all__ = [
     "Rows",
     "Chunks",
+    "Streamed",
     "json_text",
     "json_bytes",
     "json_chunks",
@@ -138,6 +139,19 @@ class Chunks:
 
     def __bytes__(self) -> bytes:
         return b"".join(self.make())
+
+
+@dataclass(frozen=True, eq=False)
+class Streamed:
+    """File content a function writes into the open temporary file: ``write(file)``.
+
+    For formats whose writer needs a file it can seek in (a zip archive such
+    as a columnar ``.npz`` graph): ``file`` is a binary file open for reading
+    and writing, positioned at its start; what ``write`` leaves in it is the
+    content. ``write`` is called once, when :func:`write_outputs` writes.
+    """
+
+    write: Callable[[BinaryIO], object]
 
 
 def json_text(data) -> str:
@@ -362,7 +376,7 @@ def read_json(path: str | Path, error=OutputError) -> dict:
 # -- writing -------------------------------------------------------------------------------------
 
 
-Content = str | bytes | Chunks
+Content = str | bytes | Chunks | Streamed
 
 
 @dataclass
@@ -475,7 +489,7 @@ def write_outputs(files: Mapping[str | Path, Content], *, force: bool = False,
     Parameters
     ----------
     files : mapping
-        Path -> text (written as UTF-8), bytes, or :class:`Chunks`.
+        Path -> text (written as UTF-8), bytes, :class:`Chunks` or :class:`Streamed`.
     force, folders, inputs
         As for :func:`check_outputs`.
     output_set : str, optional
@@ -782,10 +796,13 @@ def _write_temp(path: Path, content: Content) -> tuple[Path, str, int]:
     size = 0
     try:
         os.fchmod(fd, mode)
-        for chunk in _chunks_of(content):
-            h.update(chunk)
-            size += len(chunk)
-            _write_all(fd, chunk)
+        if isinstance(content, Streamed):
+            size = _write_streamed(fd, content, h)
+        else:
+            for chunk in _chunks_of(content):
+                h.update(chunk)
+                size += len(chunk)
+                _write_all(fd, chunk)
         os.fsync(fd)
     except BaseException as exc:
         os.close(fd)
@@ -795,6 +812,19 @@ def _write_temp(path: Path, content: Content) -> tuple[Path, str, int]:
         raise
     os.close(fd)
     return temp, h.hexdigest(), size
+
+
+def _write_streamed(fd: int, content: Streamed, h) -> int:
+    """Let ``content`` write into ``fd``, then read it back into ``h``: the size written."""
+    with os.fdopen(os.dup(fd), "w+b") as fh:
+        content.write(fh)
+        fh.flush()
+        fh.seek(0)
+        size = 0
+        while chunk := fh.read(CHUNK_BYTES):
+            h.update(chunk)
+            size += len(chunk)
+    return size
 
 
 def _chunks_of(content: Content) -> Iterable[bytes]:

@@ -8,12 +8,20 @@ floating point from the scene's own costs along the path, never taken from a
 solver's scaled integers. A start equal to the end asks for a closed loop:
 the trajectory leaves the point and comes back to it, passing through it
 nowhere else (every other point at most ``max_visits`` times, no move twice);
-every solver searches it as a path to a copy of the point
-(:func:`closed_loop_graph`). :class:`Plan` is the result file of the contract
+every solver and the validator know loops. :class:`Plan` is the result file of the contract
 (``robtest plan --json``) and reads back with :func:`read_plan` (or
 :func:`plan_from_dict` for parsed data), validated like a scene: every
 problem is reported at once, located as ``file:line: field: message``, so
 that the result file alone is enough to emit, simulate or check.
+
+With an arm (``scene.arm``) the graph's nodes are the points'
+configurations (:mod:`robtest.graph.arm`); the search visits points, each
+in one of its nodes; each waypoint carries its node's joints and confdata,
+the plan the arm's name and its whole set-up (``arm_setup``: the arm, or its
+parameters when inline, base, tool, margins). Before a plan is returned, its
+joint path is decided again with the arm alone (:func:`robtest.arm.path.check_joint_path`),
+and its cost is the sum of the arcs' costs in float64 (the arm's costs are
+the graph's; the points' costs the scene's).
 """
 
 from __future__ import annotations
@@ -26,13 +34,14 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import BuildStopped, PathError, PlanFileError, SceneError, SolutionError, SolverError
+from .arm.model import ArmSetup
+from .errors import BuildStopped, JointPathError, PathError, PlanFileError, SceneError, SolutionError, SolverError
 from .graph.model import Graph
 from .io import rounded
 from .limits import PLAN_PAIR_BYTES, require_memory
 from .scene.fields import Field, Problems, describe
 from .scene.model import CheckSpec, ProgramSpec, Scene, SearchSpec
-from .scene.sections import parse_check, parse_program, parse_search
+from .scene.sections import parse_check, parse_program, parse_search, program_to_dict
 from .scene.yamlsource import parse_document
 from .solve import STATUSES, SearchOptions, get_solver
 from .solve.validate import check_solution
@@ -45,7 +54,6 @@ __all__ = [
     "read_plan",
     "search_spec_with",
     "check_request",
-    "closed_loop_graph",
     "RESULT_FORMAT",
 ]
 
@@ -55,11 +63,18 @@ RESULT_FORMAT = 1
 
 @dataclass(frozen=True)
 class Waypoint:
-    """A point of the trajectory: ``at`` mm, ``orientation`` (w, x, y, z) or None."""
+    """A point of the trajectory: ``at`` mm, ``orientation`` (w, x, y, z) or None.
+
+    With an arm, ``joints`` are its six axis angles there (degrees, the
+    controller's, winding included) and ``config`` ABB's confdata
+    ``(cf1, cf4, cf6, cfx)`` of that configuration; None without an arm.
+    """
 
     name: str
     at: tuple[float, float, float]
     orientation: tuple[float, float, float, float] | None = None
+    joints: tuple[float, ...] | None = None
+    config: tuple[int, int, int, int] | None = None
 
 
 @dataclass(frozen=True)
@@ -83,6 +98,8 @@ class Plan:
     solve_s: float = 0.0
     total_s: float = 0.0
     stats: dict = field(default_factory=dict)
+    arm: str | None = None
+    arm_setup: ArmSetup | None = None
     #: The search was asked to stop (Ctrl-C, SIGTERM): the best so far, with its proved bound.
     interrupted: bool = False
 
@@ -98,16 +115,7 @@ class Plan:
     def to_dict(self, deterministic: bool = False) -> dict:
         """The result file; with ``deterministic`` timings are zeroed."""
         r6 = rounded
-        program = {
-            "module": self.program.module,
-            "speed": self.program.speed,
-            "zone": self.program.zone,
-            "tool": self.program.tool,
-        }
-        if self.program.wobj is not None:
-            program["wobj"] = self.program.wobj
-        program["orientation"] = list(self.program.orientation)
-        program["acceleration_mm_s2"] = r6(self.program.acceleration_mm_s2)
+        program = program_to_dict(self.program)
         out = {
             "robtest": RESULT_FORMAT,
             "scene": self.scene,
@@ -118,11 +126,14 @@ class Plan:
             "bound": r6(self.bound),
             "gap": r6(self.gap),
             "path": list(self.path),
+            **({"arm": self.arm} if self.arm is not None else {}),
             "waypoints": [
                 {
                     "name": w.name,
                     "at": [r6(v) for v in w.at],
                     **({"orientation": [r6(q) for q in w.orientation]} if w.orientation else {}),
+                    **({"joints": [r6(q) for q in w.joints]} if w.joints is not None else {}),
+                    **({"config": list(w.config)} if w.config is not None else {}),
                 }
                 for w in self.waypoints
             ],
@@ -138,6 +149,7 @@ class Plan:
                 "max_deviation": r6(self.check.max_deviation_mm),
                 "max_delay": r6(self.check.max_delay_s),
             },
+            **({"arm_setup": _arm_setup_dict(self.arm_setup)} if self.arm_setup is not None else {}),
             "solver": self.solver,
             "graph": {
                 "points": self.graph_points,
@@ -153,6 +165,20 @@ class Plan:
         if not deterministic and self.stats:
             out["stats"] = self.stats
         return out
+
+
+def _arm_setup_dict(setup: ArmSetup) -> dict:
+    """The result file's ``arm_setup``: the scene's arm sections, numbers rounded as the file's."""
+    from .scene.arm import arm_sections
+
+    def rounded_all(value):
+        if isinstance(value, dict):
+            return {k: rounded_all(v) for k, v in value.items()}
+        if isinstance(value, list):
+            return [rounded_all(v) for v in value]
+        return rounded(value) if isinstance(value, float) else value
+
+    return rounded_all(arm_sections(setup))
 
 
 def search_spec_with(spec: SearchSpec, **overrides) -> SearchSpec:
@@ -207,7 +233,7 @@ def check_request(scene: Scene, search: SearchSpec | None = None, targets=()) ->
         report(("search", "min_cost"), spec.min_cost != scene.search.min_cost,
                f"must be <= {MAX_COST:g} (the bound on costs), got {spec.min_cost:g}")
     for target in targets:
-        for path, message in get_program_check(target)(scene.program):
+        for path, message in get_program_check(target)(scene.program, scene.arm):
             located.add(path, f"{message} (target {target})")
     problems = located.items + given.items
     if problems:
@@ -278,48 +304,49 @@ def plan_scene(
             return replace(plan, interrupted=stop is not None and stop.is_set()), None
     reach_s = time.perf_counter() - t0
 
-    start = None if spec.start is None else names.index(spec.start)
-    loop = start is not None and spec.end == spec.start
-    searched = closed_loop_graph(graph, start) if loop else graph
     solve = get_solver(solver)  # importing OR-Tools takes a good part of a second: it counts
     remaining = max(0.05, spec.time_limit_s - (time.perf_counter() - t0))
+    if deterministic:
+        # the solver's work budgets come from the time limit: never from the
+        # clock, or two runs would search differently
+        remaining = spec.time_limit_s
     options = SearchOptions(
-        start=start,
-        end=graph.n if loop else None if spec.end is None else names.index(spec.end),
+        start=None if spec.start is None else names.index(spec.start),
+        end=None if spec.end is None else names.index(spec.end),
         min_cost=spec.min_cost,
         max_visits=spec.max_visits,
         time_limit_s=remaining,
         deterministic=deterministic,
         workers=workers,
         on_progress=on_progress,
-        **_stop_request(stop),
+        stop=stop,
     )
     t1 = time.perf_counter()
-    solution = solve(searched, options)
+    solution = solve(graph, options)
     solve_s = time.perf_counter() - t1
-    interrupted = _interrupted(solution, stop)
+    interrupted = bool(solution.interrupted)
     # Knows no solver: a path that breaks a rule never reaches a program. The
     # scene was valid, so a rejected answer is the solver's fault, not the user's.
     try:
-        check_solution(searched, options, solution)
+        check_solution(graph, options, solution)
     except (PathError, SolutionError) as exc:
         raise SolverError(f"the {solver} solver returned a broken answer: {exc}") from exc
 
-    indices = [start if i == graph.n else i for i in solution.path]  # the loop's end is its start
+    nodes = list(solution.path)
+    indices = [graph.group(i) for i in nodes]  # the points, when the graph's nodes are configurations
     path = tuple(names[i] for i in indices)
-    cost = path_cost(scene.cost, indices) if indices else None
+    if not indices:
+        cost = None
+    elif scene.arm_cost is not None:
+        cost = path_cost(graph.cost, nodes)  # the arm's costs are the graph's, per node-to-node move
+    else:
+        cost = path_cost(scene.cost, indices)
     bound = solution.bound
     if bound is not None and cost is not None and bound < cost:
         bound = cost  # the solver's bound is on scaled costs; never below what exists
-    by_name = {p.name: p for p in scene.points}
-    waypoints = tuple(
-        Waypoint(
-            name=n,
-            at=tuple(float(v) for v in by_name[n].at),
-            orientation=by_name[n].orientation,
-        )
-        for n in path
-    )
+    waypoints = _waypoints_of(scene, graph, nodes, indices)
+    if scene.arm is not None and waypoints:
+        _recheck_joints(scene, waypoints)
     plan = Plan(
         scene=scene.name,
         status=solution.status,
@@ -331,35 +358,18 @@ def plan_scene(
         search=spec,
         check=scene.check,
         solver=solver,
-        graph_points=graph.n,
+        graph_points=graph.n_points,
         graph_arcs=graph.n_arcs,
         graph_density=graph.density,
         reach_s=reach_s,
         solve_s=solve_s,
         total_s=time.perf_counter() - t0,
         stats=solution.stats,
+        arm=None if scene.arm is None else scene.arm.arm.name,
+        arm_setup=scene.arm,
         interrupted=interrupted,
     )
     return plan, graph
-
-
-def _stop_request(stop: threading.Event | None) -> dict:
-    """ADAPTER for the solvers' stop request (``SearchOptions.stop``, being added to
-    robtest.solve): passed when the solvers take it; before that, an interrupted
-    search runs to its time limit and the plan is still marked interrupted."""
-    if stop is None or not _SOLVERS_STOP:
-        return {}
-    return {"stop": stop}
-
-
-def _interrupted(solution, stop: threading.Event | None) -> bool:
-    """ADAPTER (see :func:`_stop_request`): the solver's own mark once it has one."""
-    if _SOLVERS_STOP:
-        return bool(solution.interrupted)
-    return stop is not None and stop.is_set()
-
-
-_SOLVERS_STOP = "stop" in SearchOptions.__dataclass_fields__
 
 
 def _unbuilt(scene: Scene, spec: SearchSpec, solver: str, stopped: BuildStopped,
@@ -374,43 +384,36 @@ def _unbuilt(scene: Scene, spec: SearchSpec, solver: str, stopped: BuildStopped,
     )
 
 
-def closed_loop_graph(graph: Graph, point: int) -> Graph:
-    """``graph`` with ``point`` split in two, so that a path to the copy is a loop back to it.
 
-    The copy (index ``graph.n``) takes every arc into ``point`` and has none
-    out; ``point`` keeps only its arcs out. A path from ``point`` to the copy
-    is then a closed loop that passes through ``point`` nowhere else, and
-    uses no move twice when the path does not.
+def _waypoints_of(scene: Scene, graph: Graph, nodes: list[int], points: list[int]) -> tuple[Waypoint, ...]:
+    """The path's waypoints, with their node's joints and confdata when the graph has them."""
+    out = []
+    for node, i in zip(nodes, points):
+        p = scene.points[i]
+        joints = config = None
+        if graph.joints is not None:
+            joints = tuple(float(v) for v in graph.joints[node])
+            config = tuple(int(v) for v in graph.configs[node])
+        orientation = p.orientation
+        if orientation is None and scene.arm is not None:
+            orientation = scene.program.orientation  # the pose the arm's joints were found for
+        out.append(Waypoint(name=p.name, at=tuple(float(v) for v in p.at), orientation=orientation,
+                            joints=joints, config=config))
+    return tuple(out)
 
-    Examples
-    --------
-    >>> from robtest.graph.model import Graph
-    >>> cost = np.array([[np.nan, 1.0, 2.0], [3.0, np.nan, 4.0], [5.0, 6.0, np.nan]])
-    >>> g = Graph(("a", "b", "c"), np.zeros((3, 3)), cost, np.where(np.isnan(cost), 0, -1), ("cost",))
-    >>> loop = closed_loop_graph(g, 0)
-    >>> loop.names, loop.cost[:, 0].tolist()[1:], loop.cost[:, 3].tolist()
-    (('a', 'b', 'c', 'a (end of the loop)'), [nan, nan, nan], [nan, 3.0, 5.0, nan])
-    """
-    n = graph.n
-    name = f"{graph.names[point]} (end of the loop)"
-    while name in graph.names:
-        name += "'"
-    none = len(graph.blockers)  # a blocker index of its own for the arcs the split removes
-    cost = np.full((n + 1, n + 1), np.nan)
-    blocked_by = np.full((n + 1, n + 1), none, dtype=graph.blocked_by.dtype)
-    cost[:n, :n] = graph.cost
-    blocked_by[:n, :n] = graph.blocked_by
-    cost[:n, n] = graph.cost[:, point]
-    blocked_by[:n, n] = graph.blocked_by[:, point]
-    cost[:, point] = np.nan
-    blocked_by[:, point] = none
-    return Graph(
-        names=graph.names + (name,),
-        positions=np.vstack([graph.positions, graph.positions[point]]),
-        cost=cost,
-        blocked_by=blocked_by,
-        blockers=graph.blockers + ("closed loop",),
-    )
+
+def _recheck_joints(scene: Scene, waypoints: tuple[Waypoint, ...]) -> None:
+    """The plan's joint path, decided again with the arm alone (not with the graph)."""
+    from .arm.kinematics import pose_matrices
+    from .arm.path import check_joint_path
+    from .scene.program import ORIENTATION_SPEED_DEG_S, speed_mm_s
+
+    tcp = pose_matrices([w.at for w in waypoints], [w.orientation for w in waypoints])
+    try:
+        check_joint_path(scene.arm, tcp, [w.joints for w in waypoints], speed_mm_s(scene.program.speed),
+                         ORIENTATION_SPEED_DEG_S, names=[w.name for w in waypoints])
+    except PathError as exc:
+        raise JointPathError(f"the plan's joint path fails the arm's re-check: {exc}") from exc
 
 
 def path_cost(cost: np.ndarray, path) -> float:
@@ -422,8 +425,9 @@ def path_cost(cost: np.ndarray, path) -> float:
 
 
 #: The result file's keys; ``robtest``, ``status`` and ``waypoints`` are required.
-_RESULT_KEYS = ("robtest", "status", "waypoints", "scene", "cost", "bound", "gap", "path", "program",
-                "search", "check", "solver", "graph", "time", "stats", "interrupted")
+_RESULT_KEYS = ("robtest", "status", "waypoints", "scene", "cost", "bound", "gap", "path", "arm",
+                "program", "search", "check", "arm_setup", "solver", "graph", "time", "stats",
+                "interrupted")
 
 
 def read_plan(path: str | Path) -> Plan:
@@ -509,7 +513,7 @@ def _plan_from(data, problems: Problems) -> Plan:
     gap = root.at("gap")  # recomputed from cost and bound; checked so that no damage goes unseen
     if not gap.missing and gap.value is not None:
         gap.number(minimum=0)
-    program = parse_program(_nulls_absent(root.at("program")), acceleration_key="acceleration_mm_s2")
+    program = parse_program(_nulls_absent(root.at("program")), acceleration_key="acceleration_mm_s2", names=names)
     search = parse_search(_nulls_absent(root.at("search")), names)
     check = parse_check(_nulls_absent(root.at("check")))
     graph = _numbers(root.at("graph"), {"points": int, "arcs": int, "density": float})
@@ -522,6 +526,8 @@ def _plan_from(data, problems: Problems) -> Plan:
         interrupted.report(f"must be true or false, got {describe(interrupted.value)}")
     scene = root.at("scene").text(default="", nonempty=False)
     solver = root.at("solver").text(default="", nonempty=False)
+    arm = root.at("arm").text(default=None)
+    arm_setup = _arm_setup(root.at("arm_setup"), arm, waypoints)
     try:
         problems.raise_if_any()
     except SceneError as exc:
@@ -544,8 +550,32 @@ def _plan_from(data, problems: Problems) -> Plan:
         solve_s=times["solve_s"],
         total_s=times["total_s"],
         stats=dict(stats.value) if isinstance(stats.value, dict) else {},
+        arm=arm,
+        arm_setup=arm_setup,
         interrupted=interrupted.value is True,
     )
+
+
+def _arm_setup(f: Field, arm: str | None, waypoints: tuple[Waypoint, ...]) -> ArmSetup | None:
+    """The arm's set-up, read as a scene's ``arm``/``base``/``tool``/``kinematics`` sections."""
+    from .scene.arm import ARM_KEYS, parse_arm
+
+    if f.missing:
+        return None
+    if not f.mapping(required=("arm",), optional=ARM_KEYS[1:]):
+        return None
+    setup = parse_arm(f)
+    if setup is None:
+        return None
+    if arm is not None and setup.arm.name != arm:
+        f.at("arm").report(f"names the arm {setup.arm.name!r}, the result's arm is {arm!r}")
+    if arm is None:
+        f.report("needs the result's arm: NAME as well")
+    for k, w in enumerate(waypoints):
+        if w.joints is None:
+            f.report(f"with an arm every waypoint has its joints; waypoint {k} ({w.name!r}) has none")
+            break
+    return setup
 
 
 def _waypoints(f: Field) -> tuple[Waypoint, ...]:
@@ -557,7 +587,7 @@ def _waypoints(f: Field) -> tuple[Waypoint, ...]:
         return ()
     waypoints = []
     for item in f.items():
-        if not item.mapping(optional=("name", "at", "orientation")):
+        if not item.mapping(optional=("name", "at", "orientation", "joints", "config")):
             continue
         name = item.at("name").text()
         at = item.at("at").vector(3)
@@ -565,9 +595,24 @@ def _waypoints(f: Field) -> tuple[Waypoint, ...]:
         if item.at("orientation").quaternion(default=None) is not None:
             # as written (rounded by the writer), not normalised again: the same programs
             orientation = tuple(float(v) for v in item.value["orientation"])
+        joints = item.at("joints").vector(6, default=None)
+        config = _config(item.at("config"))
         if name is not None and at is not None:
-            waypoints.append(Waypoint(name, tuple(float(v) for v in at), orientation))
+            waypoints.append(Waypoint(name, tuple(float(v) for v in at), orientation,
+                                      None if joints is None else tuple(float(v) for v in joints),
+                                      config))
     return tuple(waypoints)
+
+
+def _config(f: Field) -> tuple[int, int, int, int] | None:
+    """ABB confdata ``[cf1, cf4, cf6, cfx]``: four integers, or None when absent."""
+    if f.missing or f.value is None:
+        return None
+    if not isinstance(f.value, list) or len(f.value) != 4:
+        f.report(f"must be a list of 4 integers [cf1, cf4, cf6, cfx], got {describe(f.value)}")
+        return None
+    values = [item.integer() for item in f.items()]
+    return None if any(v is None for v in values) else tuple(values)
 
 
 def _optional_number(f: Field) -> float | None:

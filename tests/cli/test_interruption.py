@@ -137,7 +137,7 @@ def complete_result(folder: Path, points: int) -> dict:
     import hashlib
     import json
 
-    from robtest.emit import SUFFIXES, get_emitter
+    from robtest.emit import DEFAULT_TARGETS, program_files
     from robtest.io import MANIFEST_NAME
     from robtest.plan import read_plan
 
@@ -146,11 +146,11 @@ def complete_result(folder: Path, points: int) -> dict:
     assert plan.bound is not None and plan.bound >= plan.cost > 0  # with its proved bound
     result = json.loads((folder / "plan.json").read_text())
     module = plan.program.module
-    programs = {f"{module}{suffix}": target for target, suffix in SUFFIXES.items()}
+    programs = program_files(plan, DEFAULT_TARGETS)
     names = {"plan.json", "graph.json", "plan.png", *programs, MANIFEST_NAME}
     assert {p.name for p in folder.iterdir()} == names  # no temporary file, nothing missing
-    for name, target in programs.items():  # the programs are this plan's
-        assert (folder / name).read_text() == get_emitter(target)(plan), name
+    for name, text in programs.items():  # the programs are this plan's
+        assert (folder / name).read_text() == text, name
     graph = json.loads((folder / "graph.json").read_text())
     assert len(graph["points"]) == points
     assert len(graph["arcs"]) == plan.graph_arcs

@@ -83,3 +83,44 @@ def test_a_proved_infeasibility_is_status_1_with_its_reason_and_the_result_file(
                           "costs at least 100000, visits no point more than 2 times; "
                           "the dfs search proved it")
     assert json.loads(out.read_text())["status"] == "infeasible"
+
+
+def test_a_plan_with_an_arm_says_so_and_a_point_out_of_its_reach_is_status_2(tmp_path, capsys):
+    cell = EXAMPLES / "cell_irb2400.yaml"
+    out = tmp_path / "plan.json"
+    assert main(["plan", str(cell), "--deterministic", "--json", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "  arm    abb_irb2400: joints at every waypoint, each move re-checked; axis 1 from " in text
+    data = json.loads(out.read_text())
+    assert data["arm"] == "abb_irb2400" and all(len(w["joints"]) == 6 for w in data["waypoints"])
+    far = tmp_path / "far.yaml"
+    lines = cell.read_text().replace("  - {name: p140, at: [700, 100, 1100]}",
+                                     "  - {name: p140, at: [700, 100, 1100]}\n  - {name: far, at: [1700, 0, 600]}")
+    far.write_text(lines)
+    line = next(k for k, text in enumerate(lines.splitlines(), 1) if "name: far" in text)
+    assert main(["plan", str(far), "--json", str(tmp_path / "far.json")]) == 2
+    err = capsys.readouterr().err
+    assert f"{far}:{line}: points[14]: point 'far' is unreachable by abb_irb2400 (" in err
+    assert "Traceback" not in err and not (tmp_path / "far.json").exists()
+
+
+def test_a_target_that_needs_an_arm_is_refused_before_searching_and_located(tmp_path, capsys, monkeypatch):
+    def no_search(*args, **kwargs):
+        raise AssertionError("searched although a target cannot write the scene")
+
+    monkeypatch.setattr("robtest.plan.plan_scene", no_search)
+    scene = tmp_path / "cell.yaml"
+    scene.write_text(open(FIG3).read().replace("zone: fine", "zone: z10"))
+    out = tmp_path / "out"
+    assert main(["plan", str(scene), "-o", str(out), "--target", "rapid,krl,fanuc"]) == 2
+    err = capsys.readouterr().err
+    assert "arm: target krl needs the scene's arm" in err
+    assert "arm: target fanuc needs the scene's arm" in err
+    assert "program.zone: FANUC's CNTn is not a corner radius" in err and f"{scene}:" in err
+    assert "Traceback" not in err and not out.exists()
+
+
+def test_every_target_the_scene_allows_is_written(tmp_path):
+    assert main(["plan", FIG3, "-o", str(tmp_path), "--solver", "dfs", "-q", "--target", "rapid,urscript,abb_mpe"]) == 0
+    names = {p.name for p in tmp_path.iterdir()}
+    assert {"trajectories_test.mod", "trajectories_test.script", "trajectories_test_abb_mpe.py"} <= names

@@ -13,6 +13,11 @@ method with the same time limit:
   per core);
 - ``dfs``: the paper's revised DFS (:func:`robtest.solve.dfs.solve_dfs`).
 
+Instance families (``--families``): ``points``, the paper's graphs as
+above; ``grouped``, the same graphs with every point split into 2-6
+configuration-like nodes (:func:`robtest.bench.grouped.configuration_graph`),
+searched with the same methods, one table per family.
+
 Every run happens in a fresh child process, one after the other (CP-SAT
 uses every core itself), so that each run's peak memory is its own; its
 answer is checked with :func:`robtest.solve.validate.check_solution`. The
@@ -35,8 +40,7 @@ from dataclasses import dataclass
 
 from ..errors import BenchConfigError, PathError, SolutionError, SolverError
 
-
-__all__ = ["METHODS", "BASELINE", "SearchBenchConfig", "QUICK", "run_benchmark", "report", "run_line"]
+__all__ = ["METHODS", "FAMILIES", "BASELINE", "SearchBenchConfig", "QUICK", "run_benchmark", "report", "run_line"]
 
 #: Method name -> one line of description, in the table's column order.
 METHODS = {
@@ -49,15 +53,23 @@ METHODS = {
 #: The method every ratio is taken against.
 BASELINE = "plain-8"
 
+#: Instance family -> one line of description, in report order.
+FAMILIES = {
+    "points": "the paper's graphs: one node per point",
+    "grouped": "the same points, each with 2-6 configuration-like nodes (arcs on one branch only)",
+}
+
 
 @dataclass(frozen=True)
 class SearchBenchConfig:
-    """What to run: sizes, seeds 1..``seeds``, time limit per search, methods."""
+    """What to run: sizes, seeds 1..``seeds``, time limit per search, methods,
+    instance families."""
 
     sizes: tuple[int, ...] = (15, 50, 100, 200, 300, 1000)
     seeds: int = 3
     time_limit_s: float = 60.0
     methods: tuple[str, ...] = tuple(METHODS)
+    families: tuple[str, ...] = ("points",)
 
 
 #: ``--quick``: a minute or so.
@@ -65,7 +77,7 @@ QUICK = SearchBenchConfig(sizes=(15, 50), seeds=2, time_limit_s=5.0)
 
 
 def run_benchmark(config: SearchBenchConfig, on_run=None) -> dict:
-    """Every (size, seed, method) run, each in its own process.
+    """Every (family, size, seed, method) run, each in its own process.
 
     Returns
     -------
@@ -86,25 +98,33 @@ def run_benchmark(config: SearchBenchConfig, on_run=None) -> dict:
         raise BenchConfigError(f"methods: unknown {', '.join(unknown) or '(none)'}; known: {', '.join(METHODS)}")
     if not config.sizes or min(config.sizes) < 2:
         raise BenchConfigError(f"sizes: every size must be >= 2, got {list(config.sizes)}")
+    unknown = [f for f in config.families if f not in FAMILIES]
+    if unknown or not config.families:
+        raise BenchConfigError(f"families: unknown {', '.join(unknown) or '(none)'}; known: {', '.join(FAMILIES)}")
     context = multiprocessing.get_context("spawn")
     load_before = os.getloadavg()
     runs = []
-    for size in config.sizes:
-        for seed in range(1, config.seeds + 1):
-            graph, density = _instance(size, seed)
-            for method in config.methods:
-                with context.Pool(1) as pool:
-                    record = pool.apply(_timed_run, (graph, method, config.time_limit_s))
-                record.update(size=size, seed=seed, method=method, density=round(density, 4))
-                runs.append(record)
-                if on_run is not None:
-                    on_run(record)
+    for family in config.families:
+        for size in config.sizes:
+            for seed in range(1, config.seeds + 1):
+                graph = _instance(size, seed, family)
+                for method in config.methods:
+                    with context.Pool(1) as pool:
+                        record = pool.apply(_timed_run, (graph, method, config.time_limit_s))
+                    record.update(
+                        family=family, size=size, seed=seed, method=method, nodes=graph.n,
+                        density=round(graph.density, 4),
+                    )
+                    runs.append(record)
+                    if on_run is not None:
+                        on_run(record)
     return {
         "config": {
             "sizes": list(config.sizes),
             "seeds": config.seeds,
             "time_limit_s": config.time_limit_s,
             "methods": list(config.methods),
+            "families": list(config.families),
         },
         "machine": {
             **environment(),
@@ -117,19 +137,21 @@ def run_benchmark(config: SearchBenchConfig, on_run=None) -> dict:
 
 def run_line(record: dict) -> str:
     """One run as a line of text: size, seed, method, status, time and gap."""
-    line = (f"  n={record['size']:<5} seed={record['seed']} {record['method']:<14} "
+    family = "" if record.get("family", "points") == "points" else f"{record['family']} "
+    line = (f"  {family}n={record['size']:<5} seed={record['seed']} {record['method']:<14} "
             f"{record['status']:<10} {record['time_s']:8.2f} s")
     return line if record["gap"] is None else line + f"  gap {100 * record['gap']:.4f}%"
 
 
-def _instance(size: int, seed: int):
+def _instance(size: int, seed: int, family: str = "points"):
     from ..graph.build import build_graph
     from ..scene.load import scene_from_dict
+    from .grouped import configuration_graph
     from .instances import paper_scene
 
     scene = scene_from_dict(paper_scene(size, seed), source=f"paper-{size}-{seed}")
     graph = build_graph(scene)
-    return graph, graph.density
+    return configuration_graph(graph, seed) if family == "grouped" else graph
 
 
 def _timed_run(graph, method: str, time_limit_s: float) -> dict:
@@ -167,7 +189,8 @@ def _timed_run(graph, method: str, time_limit_s: float) -> dict:
 
 
 def summary(runs: list[dict], size: int, method: str, time_limit_s: float) -> dict | None:
-    """Median time to proof (all proved) or median gap, for one table cell."""
+    """Median time to proof (all proved) or median gap, for one table cell
+    (``runs`` of one family)."""
     mine = [r for r in runs if r["size"] == size and r["method"] == method]
     if not mine:
         return None
@@ -184,26 +207,17 @@ def summary(runs: list[dict], size: int, method: str, time_limit_s: float) -> di
 
 
 def report(result: dict) -> str:
-    """The Markdown table, one row per size, with the machine and its load."""
+    """The Markdown tables (one per family, one row per size), ready for the README."""
     config = result["config"]
-    runs = result["runs"]
     limit = config["time_limit_s"]
-    methods = config["methods"]
-    head = ["points", "density"] + methods
-    if BASELINE in methods:
-        head += [f"{m} vs {BASELINE}" for m in methods if m != BASELINE]
-    lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
-    for size in config["sizes"]:
-        rows = [r for r in runs if r["size"] == size]
-        if not rows:
-            continue
-        density = statistics.median(r["density"] for r in rows)
-        cells = [str(size), f"{density:.2f}"]
-        sums = {m: summary(runs, size, m, limit) for m in methods}
-        cells += [_cell(sums[m]) for m in methods]
-        if BASELINE in methods:
-            cells += [_ratio(sums[m], sums[BASELINE]) for m in methods if m != BASELINE]
-        lines.append("| " + " | ".join(cells) + " |")
+    families = config.get("families", ["points"])
+    lines: list[str] = []
+    for family in families:
+        runs = [r for r in result["runs"] if r.get("family", "points") == family]
+        if family != "points" or len(families) > 1:
+            lines += ([""] if lines else []) + [f"{family}: {FAMILIES[family]}", ""]
+        lines += _table(runs, config, grouped=family != "points")
+    runs = result["runs"]
     machine = result["machine"]
     notes = [
         "",
@@ -218,6 +232,30 @@ def report(result: dict) -> str:
         f"Peak memory of one run: {max(r['peak_rss_mb'] for r in runs):.0f} MB.",
     ]
     return "\n".join(lines + notes)
+
+
+def _table(runs: list[dict], config: dict, grouped: bool) -> list[str]:
+    """One family's Markdown table; grouped families add the median node count."""
+    limit = config["time_limit_s"]
+    methods = config["methods"]
+    head = ["points"] + (["nodes"] if grouped else []) + ["density"] + methods
+    if BASELINE in methods:
+        head += [f"{m} vs {BASELINE}" for m in methods if m != BASELINE]
+    lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
+    for size in config["sizes"]:
+        rows = [r for r in runs if r["size"] == size]
+        if not rows:
+            continue
+        cells = [str(size)]
+        if grouped:
+            cells.append(f"{statistics.median(r['nodes'] for r in rows):.0f}")
+        cells.append(f"{statistics.median(r['density'] for r in rows):.2f}")
+        sums = {m: summary(runs, size, m, limit) for m in methods}
+        cells += [_cell(sums[m]) for m in methods]
+        if BASELINE in methods:
+            cells += [_ratio(sums[m], sums[BASELINE]) for m in methods if m != BASELINE]
+        lines.append("| " + " | ".join(cells) + " |")
+    return lines
 
 
 def _cell(s: dict | None) -> str:

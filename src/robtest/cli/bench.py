@@ -127,7 +127,7 @@ def bench_reach(args: argparse.Namespace) -> int:
 
 
 def search_arguments(p: argparse.ArgumentParser) -> None:
-    from ..bench.search import METHODS
+    from ..bench.search import FAMILIES, METHODS
 
     p.add_argument("--sizes", type=sizes, metavar="N,N,...",
                    help="numbers of points (default 15,50,100,200,300,1000)")
@@ -136,6 +136,8 @@ def search_arguments(p: argparse.ArgumentParser) -> None:
                    help="time limit of each search, seconds (default 60)")
     p.add_argument("--methods", type=names_of(tuple(METHODS)), metavar="M,M,...",
                    help=f"methods among {', '.join(METHODS)} (default all)")
+    p.add_argument("--families", type=names_of(tuple(FAMILIES)), metavar="F,F,...",
+                   help=f"instance families among {', '.join(FAMILIES)} (default points)")
     p.add_argument("--quick", action="store_true", help="sizes 15,50, 2 seeds, 5 s (about a minute)")
     p.add_argument("--json", metavar="FILE", help="also write every run as JSON")
 
@@ -150,6 +152,7 @@ def search_config(args: argparse.Namespace):
         seeds=args.seeds or base.seeds,
         time_limit_s=args.time_limit or base.time_limit_s,
         methods=args.methods or base.methods,
+        families=args.families or base.families,
     )
 
 
@@ -236,6 +239,9 @@ def check_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=1, metavar="S", help="plan seed (default 1)")
     p.add_argument("--repeat", type=whole_number(1), default=2, metavar="R",
                    help="runs of each process, the best kept (default 2)")
+    p.add_argument("--arm", metavar="NAME",
+                   help="make the plan with this catalog OPW arm: the log has joints, check "
+                        "times the arm's motion and judges the joints")
     p.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
 
 
@@ -243,7 +249,7 @@ def bench_check(args: argparse.Namespace) -> int:
     from ..bench.check import measure, report
     from ..io import json_text, write_outputs
 
-    figures = measure(args.rows, args.seed, args.repeat)
+    figures = measure(args.rows, args.seed, args.repeat, args.arm)
     print(report(figures))
     if args.json:
         write_outputs({args.json: json_text(figures)}, force=args.force)
@@ -280,6 +286,92 @@ def bench_picture(args: argparse.Namespace) -> int:
     return 0
 
 
+# -- kinematics -------------------------------------------------------------------------
+
+
+def kinematics_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--arm", default="abb_irb2400", help="catalog arm (default abb_irb2400)")
+    p.add_argument("--points", type=sizes, default=(100, 300), metavar="N,N,...",
+                   help="cell sizes (default 100,300)")
+    p.add_argument("--seed", type=int, default=1, metavar="S", help="cell seed (default 1)")
+    p.add_argument("--speed", type=positive_float, default=1000.0, metavar="MM_S",
+                   help="programmed TCP speed, mm/s (default 1000, RAPID v1000)")
+    p.add_argument("--compare", type=whole_number(0), default=1000, metavar="M",
+                   help="moves of the first cell checked by sampling (default 1000)")
+    p.add_argument("--ik-targets", type=whole_number(1), default=100_000, metavar="K",
+                   help="poses in the IK batch (default 100000)")
+    p.add_argument("--plan-points", type=whole_number(0), default=100, metavar="N",
+                   help="points of the plan with the arm (default 100; 0: no plan)")
+    p.add_argument("--plan-time-limit", type=positive_float, default=30.0, metavar="S",
+                   help="the plan's time limit, its graph included (default 30)")
+    p.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
+
+
+def bench_kinematics(args: argparse.Namespace) -> int:
+    from ..bench.kinematics import measure, report
+    from ..io import json_text, write_outputs
+
+    figures = measure(args.arm, args.points, args.seed, args.speed, args.compare, args.ik_targets,
+                      args.plan_points, args.plan_time_limit)
+    print(report(figures))
+    if args.json:
+        write_outputs({args.json: json_text(figures)}, force=args.force)
+    return 0
+
+
+# -- collide ----------------------------------------------------------------------------
+
+
+def collide_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--points", type=sizes, default=(100, 300), metavar="N,N,...",
+                   help="cell sizes (default 100,300)")
+    p.add_argument("--seed", type=int, default=1, metavar="S", help="cell seed (default 1)")
+    p.add_argument("--compare", type=whole_number(0), default=200, metavar="M",
+                   help="paths of the first cell checked by sampling (default 200)")
+    p.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
+
+
+def bench_collide(args: argparse.Namespace) -> int:
+    from ..bench.collide import measure, report
+    from ..io import json_text, write_outputs
+
+    figures = measure(args.points, args.seed, args.compare)
+    print(report(figures))
+    if args.json:
+        write_outputs({args.json: json_text(figures)}, force=args.force)
+    return 0
+
+
+# -- campaign ---------------------------------------------------------------------------
+
+
+def campaign_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--scenes", type=whole_number(1), help="small cells planned (default 100)")
+    p.add_argument("--workers", type=whole_number(1), help="worker processes (default 2)")
+    p.add_argument("--solver-workers", type=whole_number(1), help="CP-SAT threads per task (default 1)")
+    p.add_argument("--graph-points", type=whole_number(2), help="points of the large graph (default 10000)")
+    p.add_argument("--no-graph", action="store_true", help="leave the large graph out")
+    p.add_argument("--quick", action="store_true", help="20 cells and a 2,000-point graph")
+    p.add_argument("--json", metavar="FILE", help="write the figures here")
+
+
+def bench_campaign(args: argparse.Namespace) -> int:
+    from dataclasses import replace
+
+    from ..bench.campaign import QUICK, CampaignBenchConfig, bench_campaign as measure, report_markdown
+    from ..io import json_text, write_outputs
+
+    config = QUICK if args.quick else CampaignBenchConfig()
+    changes = {k: v for k, v in {"scenes": args.scenes, "workers": args.workers,
+                                 "solver_workers": args.solver_workers,
+                                 "graph_points": args.graph_points}.items() if v is not None}
+    figures = measure(replace(config, **changes), graph=not args.no_graph)
+    print(report_markdown(figures), end="")
+    if args.json:
+        write_outputs({args.json: json_text(figures)}, force=args.force)
+    return 0
+
+
 #: Benchmark name -> Benchmark, in the order ``robtest bench --help`` lists them.
 BENCHMARKS: dict[str, Benchmark] = {
     "reach": Benchmark("segment-zone tests per second of the graph build, against a per-pair loop",
@@ -290,6 +382,14 @@ BENCHMARKS: dict[str, Benchmark] = {
     "implicit": Benchmark("refutations per second for implicit zones", implicit_arguments, bench_implicit),
     "check": Benchmark("robtest check on a 2,000,000-row log: time and memory against pandas reading it",
                        check_arguments, bench_check),
+    "kinematics": Benchmark("IK targets and certified moves per second on an arm, against a sampled check; "
+                            "the configuration graph and a plan with the arm",
+                            kinematics_arguments, bench_kinematics),
+    "collide": Benchmark("the arm's links and mesh zones: node arcs decided per second at 100 and 300 points "
+                         "on a cell of 10 zones and 2 meshes, against a sampled check",
+                         collide_arguments, bench_collide),
+    "campaign": Benchmark("a campaign on 2 workers against the serial loop; a 10,000-point graph in row ranges",
+                          campaign_arguments, bench_campaign),
     "picture": Benchmark("the plan picture, graph picture and HTML report at 14, 300 and 1,000 points, "
                          "against everything drawn", picture_arguments, bench_picture),
 }

@@ -10,7 +10,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from ..emit import EMITTERS
+from ..emit import DEFAULT_TARGETS, EMITTERS
 from ..emit.options import LABEL_CHOICES, MOVE_CHOICES, REPORT_NAME
 from ..solve import SOLVERS
 from .args import non_negative_float, positive_float, whole_number
@@ -30,8 +30,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", metavar="FILE", help="write the result file here")
     p.add_argument("-o", "--output-dir", metavar="DIR",
                    help="write the result file, graph file, programs and a picture into DIR")
-    p.add_argument("--target", type=targets, default=tuple(EMITTERS), metavar="LIST",
-                   help=f"programs to write with -o, comma-separated (default {','.join(EMITTERS)})")
+    p.add_argument("--target", type=targets, default=DEFAULT_TARGETS, metavar="LIST",
+                   help=f"programs to write with -o, comma-separated: {', '.join(EMITTERS)} "
+                        f"(default {','.join(DEFAULT_TARGETS)})")
     p.add_argument("--force", action="store_true",
                    help="replace files (FILE, or in DIR) that robtest did not write")
     p.add_argument("--report", nargs="?", const="", metavar="FILE",
@@ -56,6 +57,8 @@ def run(args: argparse.Namespace) -> int:
     from ..scene.load import load_scene
 
     scene = load_scene(args.scene)  # first: a bad scene is told before the rest is loaded
+    for warning in scene.warnings:
+        print(f"warning: {warning}", file=sys.stderr)
     from ..emit.outputs import GRAPH_NAME, OUTPUT_SET, output_dir_files, output_names
     from ..graph.model import Graph
     from ..interrupt import stop_on_interruption
@@ -167,6 +170,11 @@ def summary(plan, outputs: dict[str, float] | None = None) -> str:
     lines.append(
         f"  graph  {plan.graph_points} points, {plan.graph_arcs} arcs, density {plan.graph_density:.3f}"
     )
+    joints = [w.joints for w in plan.waypoints if w.joints is not None]
+    if plan.arm is not None and joints:
+        axis1 = [q[0] for q in joints]
+        lines.append(f"  arm    {plan.arm}: joints at every waypoint, each move re-checked; axis 1 from "
+                     f"{min(axis1):.1f} to {max(axis1):.1f} deg")
     lines.append(f"  time   reach {plan.reach_s:.3f} s, search {plan.solve_s:.3f} s, total {plan.total_s:.3f} s")
     if outputs:
         lines.append("  output " + ", ".join(f"{step} {s:.3f} s" for step, s in outputs.items()))

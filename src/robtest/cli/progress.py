@@ -4,7 +4,8 @@ Contract: :class:`TerminalLine` draws on ``stream`` (standard error by
 default) only when it is a terminal, so that logs and pipes stay clean;
 :class:`ProgressLine` shows a search (the solver calls :meth:`~ProgressLine.update`
 from its own thread, as often as it likes; the line is redrawn at most a few
-times a second) and :class:`StepBar` the steps of a benchmark.
+times a second), :class:`StepBar` the steps of a benchmark and
+:class:`CampaignLine` a campaign's tasks.
 :class:`Steps` times the steps after the search (drawing, writing) and,
 on a terminal, shows a step that lasts over a second while it runs.
 """
@@ -16,7 +17,7 @@ import threading
 import time
 from contextlib import contextmanager
 
-__all__ = ["TerminalLine", "ProgressLine", "StepBar"]
+__all__ = ["TerminalLine", "ProgressLine", "StepBar", "Steps", "CampaignLine"]
 
 
 class TerminalLine:
@@ -40,8 +41,10 @@ class TerminalLine:
     def close(self) -> None:
         """Clear the line, so that what is printed next starts on a clean one."""
         if self.enabled and self._width:
-            self.stream.write("\r" + " " * self._width + "\r")
-            self.stream.flush()
+            with self._lock:
+                self.stream.write("\r" + " " * self._width + "\r")
+                self.stream.flush()
+                self._width = 0
 
 
 class ProgressLine(TerminalLine):
@@ -73,6 +76,37 @@ class StepBar(TerminalLine):
     def __call__(self, done: int, total: int, label: str) -> None:
         filled = int(self.WIDTH * done / max(total, 1))
         self.draw(f"[{'#' * filled}{'.' * (self.WIDTH - filled)}] {done}/{total}  {label}")
+
+
+class CampaignLine(TerminalLine):
+    """``12/100 done  2 running  3 queued  1 failed  ~35 s left`` of a campaign's tasks."""
+
+    def __init__(self, stream=None, enabled: bool = True, min_interval_s: float = 0.2):
+        super().__init__(stream, enabled)
+        self.min_interval_s = min_interval_s
+        self.recorded = 0
+        self._last = 0.0
+
+    def cluster(self, text: str) -> None:
+        """Say where the tasks run (a line of its own, above the progress)."""
+        if self.enabled:
+            self.close()
+            print(text, file=self.stream)
+
+    def update(self, p) -> None:
+        """Redraw from a :class:`robtest.campaign.engine.CampaignProgress`."""
+        self.recorded = p.done + p.failed
+        if not self.enabled:
+            return
+        now = time.monotonic()
+        finished = p.done + p.failed + p.skipped == p.total
+        if now - self._last < self.min_interval_s and not finished:
+            return
+        self._last = now
+        left = f"  ~{p.left_s:.0f} s left" if p.left_s is not None else ""
+        retried = f"  {p.retried} retried" if p.retried else ""
+        self.draw(f"  {p.done + p.failed + p.skipped}/{p.total} done  {p.running} running  "
+                  f"{p.queued} queued  {p.failed} failed{retried}{left}")
 
 
 def _num(value: float | None) -> str:

@@ -1,9 +1,10 @@
 """Everything ``robtest plan -o DIR`` writes, and writing it without harm.
 
 Contract: :func:`plan_outputs` returns the files of one plan by name: the
-result file ``plan.json``, the graph file ``graph.json``, one program per
-target (``<module>.mod``, ``<module>.script``; none when the plan has no
-trajectory) and the picture ``plan.png``. :func:`write_output_dir` puts them
+result file ``plan.json``, the graph file ``graph.json``, the programs of
+each target (``<module>.mod``, ``<module>.script``, KRL's ``.src`` and
+``.dat``, ...; none when the plan has no trajectory) and the picture
+``plan.png``. :func:`write_output_dir` puts them
 in a folder through :func:`robtest.io.write_outputs`: all or nothing, never
 over a file robtest did not write there (the folder's manifest,
 :data:`MANIFEST_NAME`, says which are robtest's) unless ``force``, and as one
@@ -21,7 +22,7 @@ from ..graph.model import Graph
 from ..io import Chunks, check_outputs, json_bytes, json_chunks, write_outputs
 from ..plan import Plan
 from ..scene.model import Scene
-from . import EMITTERS, SUFFIXES, get_emitter
+from . import DEFAULT_TARGETS, get_emitter, program_file_names, program_files
 from .options import GRAPH_NAME, MANIFEST_NAME, PICTURE_NAME, REPORT_NAME, RESULT_NAME, PictureOptions
 from .picture import plan_picture
 
@@ -47,7 +48,7 @@ def plan_outputs(
     plan: Plan,
     graph: Graph | None,
     scene: Scene,
-    targets=tuple(EMITTERS),
+    targets=DEFAULT_TARGETS,
     deterministic: bool = False,
     picture: PictureOptions = PictureOptions(),
     steps=None,
@@ -91,9 +92,7 @@ def plan_outputs(
         if graph is None:  # the time ran out while building it: the result file says so
             return files
         files[GRAPH_NAME] = Chunks(lambda: json_chunks(graph.file_data()))  # made while written
-        if plan.path:
-            for target, emit in emitters:
-                files[f"{plan.program.module}{SUFFIXES[target]}"] = emit(plan)
+        files.update(program_files(plan, [target for target, _ in emitters]))
     with step("drawing"):
         files[PICTURE_NAME] = plan_picture(scene, graph, plan, picture)
     return files
@@ -105,12 +104,9 @@ def output_dir_files(directory: str | Path, files: dict) -> dict[Path, object]:
     return {folder / name: content for name, content in files.items()}
 
 
-def output_names(module: str, targets=tuple(EMITTERS)) -> list[str]:
+def output_names(module: str, targets=DEFAULT_TARGETS) -> list[str]:
     """Every file name :func:`plan_outputs` may return for a program ``module`` and ``targets``."""
-    for target in targets:
-        get_emitter(target)
-    programs = [f"{module}{SUFFIXES[target]}" for target in targets]
-    return [RESULT_NAME, GRAPH_NAME, *programs, PICTURE_NAME]
+    return [RESULT_NAME, GRAPH_NAME, *program_file_names(module, targets), PICTURE_NAME]
 
 
 def check_output_dir(directory: str | Path, names, force: bool = False, inputs=()) -> None:

@@ -9,7 +9,9 @@ order, ``cost``; the diagonal is blocked by ``cost`` (no move to itself).
 
 Pairs are processed in blocks of about ``block_pairs`` segments, so memory
 grows with n^2 (the result) but not with n^2 x zones. Each shape's tests,
-bounds and method come from its kind's record (:mod:`robtest.shapes`).
+bounds and method come from its kind's record (:mod:`robtest.shapes`). :func:`build_rows`
+decides only the pairs of a range of rows, so that a graph too large for one
+process is built in parts (:mod:`robtest.graph.columnar`).
 Before allocating, the build checks its estimated peak memory against the
 memory limit (:func:`robtest.limits.require_memory`); between blocks it
 looks at its ``deadline`` and ``stop`` and ends with
@@ -33,18 +35,19 @@ from ..scene.model import Scene
 from ..shapes import kind_of
 from .model import Graph, ZoneStats
 
-__all__ = ["build_graph", "pair_blocks", "DEFAULT_BLOCK_PAIRS"]
+__all__ = ["build_graph", "build_rows", "RowVerdicts", "pair_blocks", "DEFAULT_BLOCK_PAIRS"]
 
 #: Segments per block: large enough for numpy to run at full speed, small
 #: enough that a block's temporaries stay within some tens of MB.
 DEFAULT_BLOCK_PAIRS = 200_000
 
 
-
 def pair_blocks(
-    n: int, block_pairs: int = DEFAULT_BLOCK_PAIRS
+    n: int, block_pairs: int = DEFAULT_BLOCK_PAIRS, row_start: int = 0, row_end: int | None = None
 ) -> Iterator[tuple[np.ndarray, np.ndarray]]:
     """Unordered pairs ``i < j`` of ``n`` points in blocks of whole rows.
+
+    Only rows ``row_start <= i < row_end`` (all rows by default).
 
     Yields
     ------
@@ -56,12 +59,15 @@ def pair_blocks(
     --------
     >>> [(i.tolist(), j.tolist()) for i, j in pair_blocks(3)]
     [([0, 0, 1], [1, 2, 2])]
+    >>> [(i.tolist(), j.tolist()) for i, j in pair_blocks(4, row_start=1, row_end=2)]
+    [([1, 1], [2, 3])]
     """
-    row = 0
-    while row < n - 1:
+    last = n - 1 if row_end is None else min(row_end, n - 1)
+    row = row_start
+    while row < last:
         end = row
         count = 0
-        while end < n - 1 and (count == 0 or count + (n - 1 - end) <= block_pairs):
+        while end < last and (count == 0 or count + (n - 1 - end) <= block_pairs):
             count += n - 1 - end
             end += 1
         rows = np.arange(row, end)
@@ -99,10 +105,15 @@ def build_graph(
     scene: Scene,
     block_pairs: int = DEFAULT_BLOCK_PAIRS,
     skip_blocked: bool = True,
+    arc_filters=None,
     deadline: float | None = None,
     stop=None,
 ) -> Graph:
     """The reachability graph of ``scene``.
+
+    With ``scene.arm`` the graph's nodes are the points' configurations
+    (:mod:`robtest.graph.arm`): the segments are decided here once per
+    unordered pair of points, then the arm's moves between nodes.
 
     Parameters
     ----------
@@ -114,6 +125,9 @@ def build_graph(
         it out (the default). With False every segment meets every zone's
         test, which ``robtest bench reach`` uses to measure what skipping saves;
         the graph is the same.
+    arc_filters : sequence of ArcFilter, optional
+        With an arm: the per-arc checks after the arm's decision
+        (:func:`robtest.graph.arm.default_arc_filters` when None: the arm's links).
     deadline : float, optional
         A :func:`time.perf_counter` time after which the build stops.
     stop : threading.Event, optional
@@ -163,17 +177,7 @@ def build_graph(
     positions = scene.positions.astype(float)
     blockers = ("workspace",) + tuple(z.name for z in scene.zones) + ("cost",)
     cost_code = len(blockers) - 1
-    space = kind_of(scene.workspace)
-    if space.workspace_test is None:
-        raise TypeError(f"a {space.name} cannot be the workspace")
-    tests = [_Test(space.workspace_test, scene.workspace, None, None)]
-    tallies = [_Tally("workspace", space.method)]
-    for z in scene.zones:
-        kind = kind_of(z.shape)
-        bounds = kind.bounds(z.shape)
-        grown = None if bounds is None else (bounds[0] - scene.clearance, bounds[1] + scene.clearance)
-        tests.append(_Test(kind.zone_test, z.shape, scene.clearance, grown))
-        tallies.append(_Tally(z.name, kind.method))
+    tests, tallies = _tests(scene.workspace, scene.zones, scene.clearance)
 
     # The n x n matrix is allocated after the first block, and not filled: every
     # pair i < j writes both of its entries and the diagonal is set after. Touching
@@ -197,6 +201,13 @@ def build_graph(
     if blocked_by is None:  # fewer than two points: no pair
         blocked_by = np.empty((n, n), dtype=np.int32)
 
+    if scene.arm is not None:
+        from .arm import build_arm_graph, default_arc_filters
+
+        np.fill_diagonal(blocked_by, -1)  # the arm's graph reads the points' verdicts, diagonal free
+
+        filters = default_arc_filters(scene) if arc_filters is None else tuple(arc_filters)
+        return build_arm_graph(scene, blocked_by, tuple(t.stats() for t in tallies), filters)
     cost = np.asarray(scene.cost, dtype=float)
     no_cost = (blocked_by < 0) & np.isnan(cost)
     blocked_by[no_cost] = cost_code
@@ -226,6 +237,98 @@ def _give_up_if_hopeless(done: int, total: int, t0: float, began: float,
     rest_s = (now - began) * (total - done) / done
     if rest_s > HOPELESS_FACTOR * max(deadline - now, 0.0):
         raise BuildStopped(done, total, now - t0, estimate_s=now - t0 + rest_s)
+
+
+@dataclass(frozen=True)
+class RowVerdicts:
+    """The first blocker of each pair ``i < j`` whose ``i`` is in ``[row_start, row_end)``.
+
+    ``i``, ``j`` ``(k,) int32`` in the order of :func:`pair_blocks`;
+    ``first`` ``(k,) int32`` is -1 for a free segment, else the index of its
+    first blocker among the workspace (0) and the zones in scene order (the
+    cost is not looked at); ``zone_stats`` counts these pairs only.
+    """
+
+    row_start: int
+    row_end: int
+    i: np.ndarray
+    j: np.ndarray
+    first: np.ndarray
+    zone_stats: tuple[ZoneStats, ...]
+
+
+def build_rows(
+    workspace,
+    zones,
+    clearance: float,
+    positions: np.ndarray,
+    row_start: int,
+    row_end: int,
+    block_pairs: int = DEFAULT_BLOCK_PAIRS,
+    skip_blocked: bool = True,
+) -> RowVerdicts:
+    """Decide the segments of the rows ``[row_start, row_end)`` of a scene's pairs.
+
+    Parameters
+    ----------
+    workspace, zones, clearance
+        As in :class:`~robtest.scene.model.Scene` (the cost is not needed).
+    positions : (n, 3) float
+        Every point of the scene, mm.
+    row_start, row_end : int
+        The rows: pairs ``i < j`` with ``row_start <= i < row_end``.
+    block_pairs, skip_blocked
+        As in :func:`build_graph`; the verdicts do not depend on them.
+
+    Returns
+    -------
+    RowVerdicts
+        The same verdicts as :func:`build_graph` gives these pairs.
+
+    Examples
+    --------
+    >>> from robtest.shapes import Sphere
+    >>> at = np.array([[0.0, 0, 0], [10, 0, 0], [500, 0, 0]])
+    >>> rows = build_rows(Sphere(np.zeros(3), 100.0), (), 0.0, at, 0, 2)
+    >>> rows.j.tolist(), rows.first.tolist()
+    ([1, 2, 2], [-1, 0, 0])
+    """
+    tests, tallies = _tests(workspace, zones, clearance)
+    positions = np.asarray(positions, dtype=float)
+    parts_i, parts_j, parts_first = [], [], []
+    for i, j in pair_blocks(len(positions), block_pairs, row_start, row_end):
+        parts_i.append(i.astype(np.int32))
+        parts_j.append(j.astype(np.int32))
+        parts_first.append(_first_blockers(positions[i], positions[j], tests, tallies, skip_blocked))
+
+    def joined(parts, dtype):
+        return np.concatenate(parts) if parts else np.zeros(0, dtype=dtype)
+
+    return RowVerdicts(
+        row_start=row_start,
+        row_end=row_end,
+        i=joined(parts_i, np.int32),
+        j=joined(parts_j, np.int32),
+        first=joined(parts_first, np.int32),
+        zone_stats=tuple(t.stats() for t in tallies),
+    )
+
+
+def _tests(workspace, zones, clearance: float) -> tuple[list, list]:
+    """The blockers' tests (workspace first, then the zones) and a tally for each."""
+    space = kind_of(workspace)
+    if space.workspace_test is None:
+        raise TypeError(f"a {space.name} cannot be the workspace")
+    tests = [_Test(space.workspace_test, workspace, None, None)]
+    tallies = [_Tally("workspace", space.method)]
+    for z in zones:
+        kind = kind_of(z.shape)
+        bounds = kind.bounds(z.shape)
+        grown = None if bounds is None else (bounds[0] - clearance, bounds[1] + clearance)
+        tests.append(_Test(kind.zone_test, z.shape, clearance, grown))
+        method = kind.method if kind.describe is None else f"{kind.method}, {kind.describe(z.shape)}"
+        tallies.append(_Tally(z.name, method))
+    return tests, tallies
 
 
 @dataclass(frozen=True)
