@@ -151,14 +151,19 @@ class BuildStopped(RobtestError):
     estimate_s : float
         The whole build's time, extrapolated from the pairs done (by default
         from ``elapsed_s``; inf when none were done).
+    what : str
+        What ``done`` and ``total`` count: ``"pairs"`` of points, or with an
+        arm ``"arm moves"`` (the proofs of the moves) or ``"link checks"``
+        (the arcs the link filter looks at), the stage the build stopped in.
     """
 
-    def __init__(self, done: int, total: int, elapsed_s: float, estimate_s: float | None = None):
-        self.done, self.total, self.elapsed_s = done, total, elapsed_s
+    def __init__(self, done: int, total: int, elapsed_s: float, estimate_s: float | None = None,
+                 what: str = "pairs"):
+        self.done, self.total, self.elapsed_s, self.what = done, total, elapsed_s, what
         if estimate_s is None:
             estimate_s = elapsed_s * total / done if done else float("inf")
         self.estimate_s = estimate_s
-        super().__init__(f"the graph was stopped after {done} of its {total} pairs "
+        super().__init__(f"the graph was stopped after {done} of its {total} {what} "
                          f"({elapsed_s:.1f} s); it needs about {estimate_s:.1f} s in all")
 
 

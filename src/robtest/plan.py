@@ -271,7 +271,8 @@ def plan_scene(
     (Plan, Graph or None)
         The graph is None when the time limit ran out while building it:
         the plan then has status ``unknown`` and ``stats`` holds
-        ``graph_pairs`` (unordered pairs), ``graph_pairs_done``, ``graph_s``
+        ``graph_pairs`` (unordered pairs; with an arm what ``graph_stage`` says:
+        ``arm moves`` or ``link checks``), ``graph_pairs_done``, ``graph_s``
         (time spent) and ``graph_estimate_s`` (what the whole build needs).
         It is None also when ``stop`` ended the build (the plan is then
         ``interrupted``).
@@ -379,7 +380,7 @@ def _unbuilt(scene: Scene, spec: SearchSpec, solver: str, stopped: BuildStopped,
         scene=scene.name, status="unknown", cost=None, bound=None, path=(), waypoints=(),
         program=scene.program, search=spec, check=scene.check, solver=solver,
         graph_points=len(scene.points), reach_s=stopped.elapsed_s, total_s=total_s,
-        stats={"graph_pairs": stopped.total, "graph_pairs_done": stopped.done,
+        stats={"graph_pairs": stopped.total, "graph_pairs_done": stopped.done, "graph_stage": stopped.what,
                "graph_s": round(stopped.elapsed_s, 6), "graph_estimate_s": round(stopped.estimate_s, 6)},
     )
 

@@ -257,3 +257,89 @@ def test_the_graph_does_not_depend_on_how_the_work_is_cut(monkeypatch):
     assert np.array_equal(cut.blocked_by, whole.blocked_by)
     assert np.array_equal(cut.cost, whole.cost, equal_nan=True)
     assert cut.zone_stats[-1].free == whole.zone_stats[-1].free
+
+
+# -- time: the arm's build in batches, stopped by its deadline or a stop request -------------------
+
+
+def _cell():
+    return load_scene(CELL)
+
+
+def test_the_link_filter_in_small_batches_gives_the_same_graph():
+    from robtest.io import json_bytes, json_chunks
+
+    scene = _cell()
+    calls = []
+    links = default_arc_filters(scene)[0]
+    counted = ArcFilter(links.reasons, lambda batch: calls.append(len(batch.source)) or links.check(batch))
+    whole = build_graph(scene)
+    parts = arm_graph.ARCS_PER_FILTER_BATCH
+    try:
+        arm_graph.ARCS_PER_FILTER_BATCH = 7  # a move's arcs are still never cut
+        cut = build_graph(scene, arc_filters=[counted])
+    finally:
+        arm_graph.ARCS_PER_FILTER_BATCH = parts
+    assert len(calls) > 1 and max(calls) < 7 + 2 * 8 * 8  # many batches, none beyond one move's arcs more
+    assert np.array_equal(whole.blocked_by, cut.blocked_by)
+    assert np.array_equal(whole.cost, cut.cost, equal_nan=True)
+    # the graph file written in blocks of rows is the file of the whole lists
+    assert b"".join(json_chunks(cut.file_data())) == json_bytes(cut.to_dict())
+
+
+def test_a_stop_request_ends_the_arm_moves_after_their_first_batch(monkeypatch):
+    import threading
+
+    from robtest.errors import BuildStopped
+
+    monkeypatch.setattr(arm_graph, "MOVES_PER_BATCH", 5)
+    stop = threading.Event()
+    stop.set()
+    with pytest.raises(BuildStopped) as caught:
+        build_graph(_cell(), stop=stop)
+    assert caught.value.what == "arm moves" and caught.value.done == 5 < caught.value.total
+
+
+def test_a_stop_request_ends_the_link_checks_between_batches(monkeypatch):
+    import threading
+
+    from robtest.errors import BuildStopped
+
+    stop = threading.Event()
+    seen = []
+
+    def keep_all(batch):  # a filter that asks to stop once it has seen one batch
+        seen.append(len(batch.source))
+        stop.set()
+        return np.full(len(batch.source), -1)
+
+    monkeypatch.setattr(arm_graph, "ARCS_PER_FILTER_BATCH", 10)
+    with pytest.raises(BuildStopped) as caught:
+        build_graph(_cell(), arc_filters=[ArcFilter(("never",), keep_all)], stop=stop)
+    assert caught.value.what == "link checks" and len(seen) == 1
+    assert caught.value.done == seen[0] < caught.value.total
+
+
+def test_a_deadline_in_the_arm_stage_gives_status_unknown_with_how_long_it_needs(monkeypatch, capsys):
+    import time
+
+    from robtest.cli import main
+    from robtest.plan import plan_scene, search_spec_with
+
+    monkeypatch.setattr(arm_graph, "MOVES_PER_BATCH", 3)
+    real = arm_graph.decide_moves
+
+    def slow(*args, **kw):  # each batch of moves as slow as a large cell's
+        time.sleep(0.05)
+        return real(*args, **kw)
+
+    monkeypatch.setattr(arm_graph, "decide_moves", slow)
+    scene = _cell()
+    plan, graph = plan_scene(scene, search_spec_with(scene.search, time_limit_s=0.2))
+    assert graph is None and plan.status == "unknown" and not plan.interrupted and not plan.path
+    assert plan.stats["graph_stage"] == "arm moves"
+    assert 0 < plan.stats["graph_pairs_done"] < plan.stats["graph_pairs"]
+    assert plan.stats["graph_estimate_s"] > 0.2
+    assert main(["plan", str(CELL), "--time-limit", "0.2", "-q"]) == 0
+    err = capsys.readouterr().err
+    assert "unknown: the graph alone needs at least" in err and "arm moves" in err and "--time-limit" in err

@@ -37,6 +37,14 @@ this order (the first failure names the blocker):
 ``cost``. Each unordered pair of points is decided once, for every branch
 slot at once: a move and its reverse follow the same joint path, so the
 graph is symmetric unless a cost or a filter is not.
+
+Time: the moves are proved :data:`MOVES_PER_BATCH` at a time and the
+filters are given :data:`ARCS_PER_FILTER_BATCH` arcs at a time (every arc
+of a move in the same batch, so a filter decides each path once); between
+batches a :class:`~.build.BuildClock` ends the build with
+:class:`~robtest.errors.BuildStopped` when its deadline has passed (or the
+rest would need far longer) or a stop was asked. The batches do not change
+the graph.
 """
 
 from __future__ import annotations
@@ -73,6 +81,9 @@ _BLOCK_PAIRS = 200_000
 #: Moves given to the proof at once: its working memory grows with the moves it holds (about 40 kB
 #: each at the peak), the results it keeps are about 2 kB a move.
 MOVES_PER_BATCH = 6000
+
+#: Node arcs given to an arc filter at once (whole moves: a move's arcs are never split).
+ARCS_PER_FILTER_BATCH = 20_000
 
 _ARM_REASONS = arm_blockers()
 
@@ -176,8 +187,13 @@ def node_names(point_names: Sequence[str], point: np.ndarray) -> tuple[str, ...]
     return tuple(out)
 
 
-def decide_scene_moves(scene: Scene, free: np.ndarray, kin: ArmKinematics | None = None) -> ArmDecisions:
-    """Decide the moves of the pairs ``i < j`` whose segment is free (``free`` ``(n, n) bool``)."""
+def decide_scene_moves(scene: Scene, free: np.ndarray, kin: ArmKinematics | None = None,
+                       clock=None) -> ArmDecisions:
+    """Decide the moves of the pairs ``i < j`` whose segment is free (``free`` ``(n, n) bool``).
+
+    ``clock`` (a :class:`~.build.BuildClock`, optional) is looked at after
+    each batch of moves: BuildStopped counts ``"arm moves"``.
+    """
     kin = kin or ArmKinematics.of(scene.arm)
     setup = scene.arm
     n = len(scene.points)
@@ -188,11 +204,14 @@ def decide_scene_moves(scene: Scene, free: np.ndarray, kin: ArmKinematics | None
     first, second = iu[keep], ju[keep]
     solutions = kin.solve(tcp)
     parts = []
+    began = time.perf_counter()
     for lo in range(0, max(len(first), 1), MOVES_PER_BATCH):
         a, b = first[lo:lo + MOVES_PER_BATCH], second[lo:lo + MOVES_PER_BATCH]
         parts.append(decide_moves(kin, tcp[a], tcp[b], setup.margins, speed_mm_s(scene.program.speed),
                                   ORIENTATION_SPEED_DEG_S, start_joints=solutions[a], end_joints=solutions[b],
                                   slow_down=setup.slow_down))
+        if clock is not None:
+            clock.check(lo + len(a), len(first), began, "arm moves")
     results = joined_results(parts)
     pair = np.full((n, n), -1, dtype=np.int64)
     pair[first, second] = pair[second, first] = np.arange(len(first))
@@ -211,7 +230,8 @@ def _reason_table(arm0: int) -> np.ndarray:
 
 
 def build_arm_graph(scene: Scene, first: np.ndarray, zone_stats: tuple[ZoneStats, ...] = (),
-                    arc_filters: Sequence[ArcFilter] = ()) -> Graph:
+                    arc_filters: Sequence[ArcFilter] = (), clock=None,
+                    filter_batch: int | None = None) -> Graph:
     """The configuration graph of ``scene`` (see the module's contract).
 
     Parameters
@@ -224,6 +244,11 @@ def build_arm_graph(scene: Scene, first: np.ndarray, zone_stats: tuple[ZoneStats
     zone_stats : tuple of ZoneStats
         The workspace's and zones' work; the arm's is added.
     arc_filters : sequence of ArcFilter
+    clock : BuildClock, optional
+        The build's deadline and stop request, looked at between batches.
+    filter_batch : int, optional
+        Arcs given to a filter at once (whole moves; the graph does not depend
+        on it); :data:`ARCS_PER_FILTER_BATCH` when None.
 
     Returns
     -------
@@ -234,6 +259,8 @@ def build_arm_graph(scene: Scene, first: np.ndarray, zone_stats: tuple[ZoneStats
     ------
     SceneError
         The arm's costs of all moves add up beyond :data:`~robtest.scene.limits.MAX_COST`.
+    BuildStopped
+        ``clock`` ended the build (its deadline, or a stop request).
     """
     setup = scene.arm
     kin = ArmKinematics.of(setup)
@@ -241,7 +268,7 @@ def build_arm_graph(scene: Scene, first: np.ndarray, zone_stats: tuple[ZoneStats
     n = len(scene.points)
     first = np.asarray(first)
     nodes = scene_nodes(scene, kin)
-    decided = decide_scene_moves(scene, first < 0, kin)
+    decided = decide_scene_moves(scene, first < 0, kin, clock=clock)
     results = decided.results
 
     filter_reasons = tuple(r for f in arc_filters for r in f.reasons)
@@ -296,14 +323,22 @@ def build_arm_graph(scene: Scene, first: np.ndarray, zone_stats: tuple[ZoneStats
         u, v = np.nonzero(blocked < 0)
         if not len(u):
             break
-        i, j = point[u], point[v]
-        k = decided.pair[i, j]
-        batch = ArcBatch(scene=scene, kin=kin, graph_nodes=nodes, source=u, target=v, start_tcp=tcp[i],
-                         end_tcp=tcp[j], start_joints=nodes.joints[u], end_joints=nodes.joints[v],
-                         slot=nodes.slot[u], move=k, reverse=i > j, results=results)
-        verdict = np.asarray(f.check(batch))
-        out = verdict >= 0
-        blocked[u[out], v[out]] = base + verdict[out]
+        order = np.argsort(decided.pair[point[u], point[v]], kind="stable")  # a move's arcs together
+        u, v = u[order], v[order]
+        began = time.perf_counter()
+        size = ARCS_PER_FILTER_BATCH if filter_batch is None else filter_batch
+        for lo, hi in _move_batches(decided.pair[point[u], point[v]], size):
+            bu, bv = u[lo:hi], v[lo:hi]
+            i, j = point[bu], point[bv]
+            k = decided.pair[i, j]
+            batch = ArcBatch(scene=scene, kin=kin, graph_nodes=nodes, source=bu, target=bv, start_tcp=tcp[i],
+                             end_tcp=tcp[j], start_joints=nodes.joints[bu], end_joints=nodes.joints[bv],
+                             slot=nodes.slot[bu], move=k, reverse=i > j, results=results)
+            verdict = np.asarray(f.check(batch))
+            out = verdict >= 0
+            blocked[bu[out], bv[out]] = base + verdict[out]
+            if clock is not None:
+                clock.check(hi, len(u), began, "link checks")
         base += len(f.reasons)
     no_cost = (blocked < 0) & np.isnan(cost)
     blocked[no_cost] = cost_code
@@ -322,6 +357,23 @@ def build_arm_graph(scene: Scene, first: np.ndarray, zone_stats: tuple[ZoneStats
         joints=nodes.joints,
         configs=nodes.config,
     )
+
+
+def _move_batches(moves: np.ndarray, size: int) -> list[tuple[int, int]]:
+    """Ranges ``[lo, hi)`` of about ``size`` of the sorted ``moves`` ``(k,) int``, never cutting a move.
+
+    Examples
+    --------
+    >>> _move_batches(np.array([0, 0, 1, 1, 1, 2, 3]), 2)
+    [(0, 2), (2, 5), (5, 7)]
+    """
+    cuts = [0]
+    while cuts[-1] < len(moves):
+        hi = min(cuts[-1] + max(size, 1), len(moves))
+        if hi < len(moves):
+            hi = int(np.searchsorted(moves, moves[hi - 1], side="right"))  # the whole of the last move
+        cuts.append(hi)
+    return list(zip(cuts[:-1], cuts[1:]))
 
 
 def _arm_stats(nodes: Nodes, decided: ArmDecisions, n: int) -> ZoneStats:

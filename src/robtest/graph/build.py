@@ -22,6 +22,7 @@ times the time left.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -35,7 +36,8 @@ from ..scene.model import Scene
 from ..shapes import kind_of
 from .model import Graph, ZoneStats
 
-__all__ = ["build_graph", "build_rows", "RowVerdicts", "pair_blocks", "DEFAULT_BLOCK_PAIRS"]
+__all__ = ["build_graph", "build_rows", "RowVerdicts", "BuildClock", "pair_blocks", "DEFAULT_BLOCK_PAIRS",
+           "HOPELESS_FACTOR"]
 
 #: Segments per block: large enough for numpy to run at full speed, small
 #: enough that a block's temporaries stay within some tens of MB.
@@ -207,7 +209,8 @@ def build_graph(
         np.fill_diagonal(blocked_by, -1)  # the arm's graph reads the points' verdicts, diagonal free
 
         filters = default_arc_filters(scene) if arc_filters is None else tuple(arc_filters)
-        return build_arm_graph(scene, blocked_by, tuple(t.stats() for t in tallies), filters)
+        clock = BuildClock(t0, deadline, stop)
+        return build_arm_graph(scene, blocked_by, tuple(t.stats() for t in tallies), filters, clock=clock)
     cost = np.asarray(scene.cost, dtype=float)
     no_cost = (blocked_by < 0) & np.isnan(cost)
     blocked_by[no_cost] = cost_code
@@ -237,6 +240,37 @@ def _give_up_if_hopeless(done: int, total: int, t0: float, began: float,
     rest_s = (now - began) * (total - done) / done
     if rest_s > HOPELESS_FACTOR * max(deadline - now, 0.0):
         raise BuildStopped(done, total, now - t0, estimate_s=now - t0 + rest_s)
+
+
+@dataclass(frozen=True)
+class BuildClock:
+    """A build's deadline and stop request, for stages that work in batches (the arm's).
+
+    ``t0`` is when the whole build began (:func:`time.perf_counter`);
+    ``deadline`` (None: none) and ``stop`` (a :class:`threading.Event` or
+    None) as for :func:`build_graph`.
+    """
+
+    t0: float
+    deadline: float | None = None
+    stop: object = None
+
+    def check(self, done: int, total: int, began: float, what: str) -> None:
+        """Raise BuildStopped when the stage (``done`` of ``total`` since ``began``) must end.
+
+        It must when ``stop`` is set, the deadline has passed, or the rest of
+        the stage would need more than :data:`HOPELESS_FACTOR` times the
+        time left; never once the stage is done.
+        """
+        if done >= total:
+            return
+        now = time.perf_counter()
+        rest_s = (now - began) * (total - done) / done if done else math.inf
+        stopped = self.stop is not None and self.stop.is_set()
+        late = self.deadline is not None and (
+            now > self.deadline or rest_s > HOPELESS_FACTOR * max(self.deadline - now, 0.0))
+        if stopped or late:
+            raise BuildStopped(done, total, now - self.t0, estimate_s=now - self.t0 + rest_s, what=what)
 
 
 @dataclass(frozen=True)
