@@ -30,6 +30,7 @@ __all__ = [
     "GRAPH_PAIR_BYTES",
     "PLAN_PAIR_BYTES",
     "SAMPLE_BYTES",
+    "ARM_SAMPLE_BYTES",
     "LOG_ROW_BYTES",
     "SCENE_ITEM_BYTES",
     "machine_memory_bytes",
@@ -56,6 +57,10 @@ PLAN_PAIR_BYTES = 80
 #: Bytes per sample of a simulated log at its peak: times, positions, the
 #: faults' temporaries and the CSV text (measured: 340, with or without faults).
 SAMPLE_BYTES = 400
+
+#: The same with the plan's arm: poses, joints, orientations, IK and the wider
+#: CSV rows (measured: 1,170-1,230 on the bundled IRB 2400 cell at 1 and 4 ms).
+ARM_SAMPLE_BYTES = 1500
 
 #: Bytes per point or zone of a random scene (``robtest random``) with its YAML
 #: text (measured: 3,000 a point at 100,000 points, 4,700 a zone).

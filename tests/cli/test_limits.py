@@ -29,6 +29,38 @@ def test_simulate_refuses_a_log_no_memory_holds(tmp_path, option):
     assert "needs" in done.stderr and not out.exists() and list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.parametrize("option", [["--period-ms", "1e-6"], ["--fault", "lag:1e9"],
+                                    ["--fault", "joint-slow:2:1e-9"]])
+def test_simulate_with_the_arm_refuses_a_log_no_memory_holds(tmp_path, option):
+    plan = tmp_path / "arm-plan.json"
+    assert robtest("plan", EXAMPLES / "cell_irb2400.yaml", "-q", "--json", plan).returncode == 0
+    out = tmp_path / "joints.csv"
+    done = robtest("simulate", plan, "-o", out, "--json", tmp_path / "arm.json", *option)
+    refused(done, "samples", "--period-ms")
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".robtest-manifest.json", "arm-plan.json"]
+
+
+def test_the_arm_logs_estimate_holds_its_peak():
+    """The estimate per sample with the arm is above what a simulated log of the bundled cell takes."""
+    import tracemalloc
+
+    from robtest.check.simulate import simulation
+    from robtest.check.trace import csv_from_trace
+    from robtest.limits import ARM_SAMPLE_BYTES
+    from robtest.plan import plan_scene
+    from robtest.scene import load_scene
+
+    plan, _ = plan_scene(load_scene(EXAMPLES / "cell_irb2400.yaml"), deterministic=True)
+    tracemalloc.start()
+    try:
+        run = simulation(plan, [], period_s=0.004)
+        csv_from_trace(run.trace)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert run.trace.joints_deg is not None and peak / len(run.trace) < ARM_SAMPLE_BYTES
+
+
 @pytest.mark.parametrize("where", ["before", "after"])
 def test_the_memory_limit_is_an_option_before_or_after_the_command(tmp_path, where):
     out = tmp_path / "graph.json"

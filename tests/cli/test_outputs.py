@@ -17,6 +17,9 @@ from robtest.io import MANIFEST_NAME, TEMP_SUFFIX
 
 PLAN = DATA / "logs" / "plan-square.json"
 FIG3 = EXAMPLES / "fig3.yaml"
+ARM_CELL = EXAMPLES / "cell_irb2400.yaml"
+KUKA = DATA / "scenes" / "kuka_cell.yaml"
+FANUC = DATA / "scenes" / "fanuc_cell.yaml"
 
 
 @pytest.fixture(scope="module")
@@ -24,6 +27,7 @@ def inputs(tmp_path_factory):
     d = tmp_path_factory.mktemp("inputs")
     shutil.copy(PLAN, d / "plan.json")
     assert robtest("simulate", d / "plan.json", "-o", d / "log.csv").returncode == 0
+    assert robtest("plan", ARM_CELL, "-q", "--json", d / "arm-plan.json").returncode == 0
     return d
 
 
@@ -37,6 +41,18 @@ COMMANDS = {
     "check --json": (["check", "{i}/plan.json", "{i}/log.csv", "--json", "{o}/r.json"], ["r.json"]),
     "check --plot": (["check", "{i}/plan.json", "{i}/log.csv", "--plot", "{o}/r.png"], ["r.png"]),
     "random -o": (["random", "-o", "{o}/scene.yaml"], ["scene.yaml"]),
+    "graph --npz": (["graph", FIG3, "--npz", "{o}/g.npz"], ["g.npz"]),
+    "graph --npz --json --plot": (["graph", FIG3, "--npz", "{o}/g.npz", "--json", "{o}/g.json", "--plot",
+                                   "{o}/g.png"], ["g.npz", "g.json", "g.png"]),
+    "graph arm --json": (["graph", ARM_CELL, "--json", "{o}/arm-graph.json"], ["arm-graph.json"]),
+    "plan -o krl": (["plan", KUKA, "-q", "-o", "{o}", "--target", "krl"], ["kcell.src", "kcell.dat"]),
+    "plan -o fanuc": (["plan", FANUC, "-q", "-o", "{o}", "--target", "fanuc"], ["fcell.ls"]),
+    "plan -o abb_mpe": (["plan", ARM_CELL, "-q", "-o", "{o}", "--target", "rapid,abb_mpe"],
+                        ["cell_stress.mod", "cell_stress_abb_mpe.py"]),
+    "simulate --json": (["simulate", "{i}/plan.json", "-o", "{o}/log.csv", "--json", "{o}/sim.json"],
+                        ["log.csv", "sim.json"]),
+    "simulate arm": (["simulate", "{i}/arm-plan.json", "-o", "{o}/joints.csv", "--json", "{o}/arm.json"],
+                     ["joints.csv", "arm.json"]),
     "demo -o": (["demo", "-o", "{o}"], ["plan.json"]),
 }
 
@@ -71,7 +87,7 @@ def test_a_users_file_is_kept_unless_forced_and_robtests_own_is_replaced(case, i
     assert temporaries(tmp_path) == []
 
 
-@pytest.mark.parametrize("case", [c for c in COMMANDS if c not in ("plan -o", "demo -o")])
+@pytest.mark.parametrize("case", [c for c in COMMANDS if not c.startswith(("plan -o", "demo -o"))])
 def test_a_missing_folder_is_named_with_status_2(case, inputs, tmp_path):
     missing = tmp_path / "no" / "such"
     done = robtest(*argv(case, inputs, missing), cwd=tmp_path)

@@ -61,7 +61,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import FaultError, MotionError
-from ..limits import SAMPLE_BYTES, require_memory
+from ..limits import ARM_SAMPLE_BYTES, SAMPLE_BYTES, require_memory
 from ..plan import Plan
 from .motion import IdealTrajectory, ideal_trajectory, trajectory_through
 from .trace import Trace
@@ -333,11 +333,12 @@ def _sampled(moving, by_kind: dict[str, Fault], seed: int, period_s: float) -> T
     stops_s = np.where(stops_s > halt_at, stops_s + halt_s, stops_s)
     end_s = stops_s[-1] + (OVERSHOOT_S if overshoot_mm > 0 else 0.0)
     samples = float(end_s) / period_s + 1  # a float first: it may be beyond any integer's use
-    require_memory(samples * SAMPLE_BYTES, f"a log of {samples:.3g} samples ({end_s:.6g} s of motion "
-                   f"every {period_s * 1e3:g} ms)", "use a longer --period-ms or smaller fault amounts")
+    arm = hasattr(moving, "joints_for")
+    require_memory(samples * (ARM_SAMPLE_BYTES if arm else SAMPLE_BYTES),
+                   f"a log of {samples:.3g} samples ({end_s:.6g} s of motion every {period_s * 1e3:g} ms)",
+                   "use a longer --period-ms or smaller fault amounts")
     count = int(math.ceil(end_s / period_s - 1e-9)) + 1
     times = np.arange(count) * period_s
-    arm = hasattr(moving, "joints_for")
 
     def motion_time(t: np.ndarray) -> np.ndarray:
         # A halt holds the motion's clock still: after it, everything comes that much later.
