@@ -21,11 +21,14 @@ from hypothesis import strategies as st
 # -- command lines -----------------------------------------------------------------------------
 
 #: Inputs the test's folder holds, by kind (file names in ``{in}``).
-SCENES = ["fig3.yaml", "cell.yaml", "small.yaml", "bad.yaml", "empty.yaml", "binary.yaml", "missing.yaml"]
+SCENES = ["fig3.yaml", "cell.yaml", "small.yaml", "bad.yaml", "empty.yaml", "binary.yaml", "missing.yaml",
+          # an arm's (ABB and KUKA), mesh zones (whole, truncated, garbage, missing, not a mesh)
+          "arm.yaml", "kuka.yaml", "mesh.yaml", "mesh-truncated.yaml", "mesh-garbage.yaml",
+          "mesh-missing.yaml", "mesh-device.yaml"]
 PLANS = ["plan.json", "fig3-plan.json", "interrupted.json", "damaged.json", "truncated.json",
-         "list.json", "missing.json"]
+         "list.json", "missing.json", "arm-plan.json", "arm-damaged.json"]
 LOGS = ["pass.csv", "fail.csv", "rtde.csv", "abb.txt", "semicolon.csv", "bad.csv", "empty.csv",
-        "missing.csv"]
+        "missing.csv", "joints.csv", "joints-fail.csv", "abb-joints.txt", "mpe.csv"]
 GRAPHS = ["graph.json", "plan.json", "missing.json"]
 
 _INPUTS = {"scene": SCENES, "plan": PLANS, "log": LOGS, "graph": GRAPHS}
@@ -46,8 +49,11 @@ _SIZES = ["256M", "1G", "64K", "500", "1", "50%", "0", "-1G", "lots", "1e30", ""
 _NAMES = ["p10", "p20", "p1", "a", "t", "x", "robot", "", " ", "é", "p10 p20", "x" * 300, "--", "\x00"]
 _FAULTS = [f"{kind}{amount}" for kind in ("miss", "slow", "lag", "overshoot", "offset", "noise", "stop",
                                           "wobble", "")
-           for amount in ("", ":0", ":1", ":0.5", ":2", ":-1", ":1e9", ":1e-9", ":nan", ":x", ":99")]
-_TARGETS = ["rapid", "urscript", "rapid,urscript", "urscript, rapid", "kuka", "", ",", "rapid,rapid"]
+           for amount in ("", ":0", ":1", ":0.5", ":2", ":-1", ":1e9", ":1e-9", ":nan", ":x", ":99")] + [
+    f"{kind}{joint}{amount}" for kind in ("joint-slow", "joint-lag", "joint-offset", "joint-noise")
+    for joint in ("", ":1", ":6", ":0", ":7", ":x") for amount in ("", ":0.5", ":1e9", ":-1", ":nan")]
+_TARGETS = ["rapid", "urscript", "rapid,urscript", "urscript, rapid", "kuka", "", ",", "rapid,rapid",
+            "krl", "fanuc", "abb_mpe", "krl,fanuc,abb_mpe", "rapid,abb_mpe", "rapid,urscript,krl,fanuc,abb_mpe"]
 _COLUMNS = ["x,y,z", "X_m,Y_m,Z_m", "x,y", "a,b,c,d", ",,", "t,x,y"]
 _UNITS = ["mm,s", "m,ms", "m", "mm", "deg", "rad", "in", "mm,s,deg", "", "x=1"]
 
@@ -60,7 +66,7 @@ _BY_DEST = {
     "start": _NAMES, "end": _NAMES, "time_column": _NAMES, "delimiter": [",", ";", "\\t", "tab", "space",
                                                                          "", "ab", "\n"],
 }
-_OUTPUT_DESTS = {"json", "junit", "plot", "output", "output_dir", "report"}
+_OUTPUT_DESTS = {"json", "junit", "plot", "output", "output_dir", "report", "npz"}
 
 
 def _pool(action) -> list[str]:
@@ -267,3 +273,33 @@ def damaged_results(draw, valid: dict[str, dict]) -> tuple[str, bytes]:
     elif how == "nul":
         text = text[:10] + b"\x00" + text[10:]
     return name, text
+
+
+# -- mesh files --------------------------------------------------------------------------------
+
+
+@st.composite
+def damaged_meshes(draw, valid: dict[str, bytes]) -> tuple[str, bytes]:
+    """``(name, bytes)``: one of the ``valid`` mesh files (STL, OBJ) unchanged or broken at 1-3 places."""
+    name = draw(st.sampled_from(sorted(valid)))
+    data = bytearray(valid[name])
+    if draw(st.integers(0, 4)) == 0:
+        return name, bytes(data)
+    for _ in range(draw(st.integers(1, 3))):
+        how = draw(st.sampled_from(["truncate", "bytes", "text", "number", "count"]))
+        k = draw(st.integers(0, max(len(data) - 1, 0)))
+        if how == "truncate":
+            del data[k:]
+        elif how == "bytes":
+            data[k:k + 4] = draw(st.binary(min_size=1, max_size=4))
+        elif how == "text":
+            data[k:k] = draw(st.sampled_from([b"nan ", b"1e400 ", b"\n", b"v 1 2\n", b"f 1 2 99\n",
+                                              b"facet normal\n", b"endsolid\n", b"\x00"]))
+        elif how == "number":  # a float of a binary STL set to something odd
+            at = 84 + 4 * draw(st.integers(0, 8))
+            data[at:at + 4] = draw(st.sampled_from([b"\x00\x00\xc0\x7f", b"\x00\x00\x80\x7f",
+                                                    b"\xff\xff\x7f\x7f", b"\x00\x00\x00\x00"]))
+        elif how == "count":  # a binary STL's triangle count
+            data[80:84] = draw(st.sampled_from([b"\x00\x00\x00\x00", b"\xff\xff\xff\xff",
+                                                b"\x01\x00\x00\x00", b"\x00\x00\x00\x10"]))
+    return name, bytes(data)

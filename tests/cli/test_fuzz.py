@@ -24,8 +24,9 @@ from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
-from fuzz_strategies import command_lines, damaged_logs, damaged_results
+from fuzz_strategies import command_lines, damaged_logs, damaged_meshes, damaged_results
 from processes import DATA, EXAMPLES
 from robtest.cli import main
 from robtest.io import MANIFEST_NAME, TEMP_SUFFIX
@@ -66,10 +67,38 @@ def inputs(tmp_path_factory):
     shutil.copy(DATA / "logs" / "ur-rtde-record.csv", d / "rtde.csv")
     shutil.copy(DATA / "logs" / "abb-rapid-logger.txt", d / "abb.txt")
     shutil.copy(DATA / "logs" / "generic-semicolon-m-ms.csv", d / "semicolon.csv")
+    _arm_and_mesh_inputs(d)
     (d / "bad.csv").write_text("t,x,y\n0,0,0\n")
     (d / "empty.csv").write_text("")
     (d / MANIFEST_NAME).unlink(missing_ok=True)  # nothing here is robtest's: all are inputs
     return d
+
+
+def _arm_and_mesh_inputs(d: Path) -> None:
+    """The arm's scenes, plans and joint logs; mesh zone scenes with whole and damaged files."""
+    import trimesh
+
+    shutil.copy(EXAMPLES / "cell_irb2400.yaml", d / "arm.yaml")
+    shutil.copy(DATA / "scenes" / "kuka_cell.yaml", d / "kuka.yaml")
+    assert _run(["plan", str(d / "arm.yaml"), "-q", "--json", str(d / "arm-plan.json")])[0] == 0
+    arm = json.loads((d / "arm-plan.json").read_text())
+    arm["waypoints"][1]["joints"] = [0, 1, 2]
+    (d / "arm-damaged.json").write_text(json.dumps(arm))
+    assert _run(["simulate", str(d / "arm-plan.json"), "-o", str(d / "joints.csv")])[0] == 0
+    assert _run(["simulate", str(d / "arm-plan.json"), "-o", str(d / "joints-fail.csv"),
+                 "--fault", "joint-offset:2:3"])[0] == 0
+    shutil.copy(DATA / "logs" / "abb-joints-only.txt", d / "abb-joints.txt")
+    shutil.copy(DATA / "logs" / "abb-motion-program-exec.csv", d / "mpe.csv")
+    stl = trimesh.creation.box(extents=(100, 100, 100)).export(file_type="stl")
+    (d / "box.stl").write_bytes(stl)
+    (d / "box-truncated.stl").write_bytes(stl[: len(stl) // 2])
+    (d / "box-garbage.stl").write_bytes(b"solid x\nfacet normal 0 0 nan\nouter loop\nvertex 1 2\n")
+    fig3 = (EXAMPLES / "fig3.yaml").read_text()
+    for name, file in [("mesh", "box.stl"), ("mesh-truncated", "box-truncated.stl"),
+                       ("mesh-garbage", "box-garbage.stl"), ("mesh-missing", "no-such.stl"),
+                       ("mesh-device", "/dev/zero")]:
+        zone = f"  - name: part\n    mesh: {{file: {file}, pose: {{at: [0, 300, 300]}}}}\n"
+        (d / f"{name}.yaml").write_text(fig3.replace("zones:\n", "zones:\n" + zone))
 
 
 def _run(argv: list[str]) -> tuple[int, str, str]:
@@ -104,7 +133,8 @@ def check_contract(argv: list[str], inputs: Path) -> int:
         (out / "foreign_dir").mkdir()
         before = _digests(out)
         filled = _fill(argv, inputs, out)
-        status, stdout, stderr = _run(filled)
+        with contextlib.chdir(out):  # a relative output path lands in the output folder, never here
+            status, stdout, stderr = _run(filled)
         assert status in (0, 1, 2), (filled, status, stderr)
         assert "Traceback" not in stderr and "internal error" not in stderr, (filled, stderr)
         after = _digests(out)
@@ -117,7 +147,7 @@ def check_contract(argv: list[str], inputs: Path) -> int:
             if name in before and before[name] == digest:
                 continue
             path = out / name
-            manifest = json.loads((path.parent / MANIFEST_NAME).read_text()) if name != MANIFEST_NAME \
+            manifest = json.loads((path.parent / MANIFEST_NAME).read_text()) if path.name != MANIFEST_NAME \
                 else None
             if manifest is not None:  # every new file is robtest's, complete, as its manifest says
                 assert manifest["files"].get(path.name) == digest, (filled, name)
@@ -188,3 +218,42 @@ def test_a_damaged_result_file_is_read_or_refused(inputs, result):
                     pass
         check_contract(["simulate", str(path), "-o", "{out}/log.csv", "--period-ms", "50"], inputs)
         check_contract(["check", str(path), "{in}/pass.csv", "--json", "{out}/r.json"], inputs)
+
+
+def _valid_meshes() -> dict[str, bytes]:
+    """A watertight box as binary STL, ASCII STL and OBJ (millimetres)."""
+    import trimesh
+
+    box = trimesh.creation.box(extents=(100, 100, 100))
+    return {"box.stl": box.export(file_type="stl"),
+            "ascii.stl": box.export(file_type="stl_ascii").encode(),
+            "box.obj": box.export(file_type="obj").encode()}
+
+
+@_FUZZ
+@given(damaged_meshes(_valid_meshes()))
+def test_a_scene_with_a_damaged_mesh_zone_is_built_or_refused_at_its_file(inputs, mesh):
+    name, data = mesh
+    with tempfile.TemporaryDirectory(prefix="fuzz-mesh-") as tmp:
+        folder = Path(tmp)
+        (folder / name).write_bytes(data)
+        zone = f"  - name: part\n    mesh: {{file: {name}, pose: {{at: [0, 300, 300]}}}}\n"
+        scene = folder / "mesh.yaml"
+        scene.write_text((EXAMPLES / "fig3.yaml").read_text().replace("zones:\n", "zones:\n" + zone))
+        status, _, stderr = _run(["graph", str(scene)])
+        assert status in (0, 2) and "Traceback" not in stderr, stderr
+        if status == 2:  # located at the scene's mesh line
+            assert f"{scene}:9: zones[0].mesh" in stderr, stderr
+        check_contract(["plan", str(scene), "--solver", "dfs", "--time-limit", "0.3", "-q", "-o", "{out}/run",
+                        "--target", "rapid,abb_mpe"], inputs)
+
+
+@_FUZZ
+@given(st.data())
+def test_a_damaged_joint_log_is_judged_or_refused_through_the_plans_arm(inputs, data):
+    logs = {name: (inputs / name).read_bytes() for name in ("joints.csv", "joints-fail.csv")}
+    name, log = data.draw(damaged_logs(logs))
+    with tempfile.TemporaryDirectory(prefix="fuzz-joints-") as tmp:
+        path = Path(tmp) / name
+        path.write_bytes(log)
+        check_contract(["check", "{in}/arm-plan.json", str(path), "--json", "{out}/r.json"], inputs)
