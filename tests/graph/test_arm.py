@@ -342,4 +342,5 @@ def test_a_deadline_in_the_arm_stage_gives_status_unknown_with_how_long_it_needs
     assert plan.stats["graph_estimate_s"] > 0.2
     assert main(["plan", str(CELL), "--time-limit", "0.2", "-q"]) == 0
     err = capsys.readouterr().err
-    assert "unknown: the graph alone needs at least" in err and "arm moves" in err and "--time-limit" in err
+    assert "unknown: the graph alone needs about" in err and "here up to its arm moves" in err
+    assert "--time-limit" in err

@@ -126,9 +126,9 @@ def unbuilt_message(plan) -> str:
     stats = plan.stats
     share = stats["graph_pairs_done"] / stats["graph_pairs"]
     what = stats.get("graph_stage", "pairs")
-    # with an arm the estimate covers the stage the build stopped in, not the stages after it
-    needs = "about" if what == "pairs" else "at least"
-    return (f"unknown: the graph alone needs {needs} {stats['graph_estimate_s']:.0f} s here, more than "
+    # with an arm the estimate covers the stages up to the one the build stopped in, not those after it
+    alone = "" if what == "pairs" else f" up to its {what}"
+    return (f"unknown: the graph alone needs about {stats['graph_estimate_s']:.0f} s here{alone}, more than "
             f"the time limit of {_number(plan.search.time_limit_s)} s: its build stopped after "
             f"{share:.0%} of its {stats['graph_pairs']} {what} ({stats['graph_s']:.1f} s); give a "
             "--time-limit above that, or use fewer points")

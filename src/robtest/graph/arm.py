@@ -38,7 +38,9 @@ this order (the first failure names the blocker):
 slot at once: a move and its reverse follow the same joint path, so the
 graph is symmetric unless a cost or a filter is not.
 
-Time: the moves are proved :data:`MOVES_PER_BATCH` at a time and the
+Time: the moves are proved :data:`MOVES_PER_BATCH` at a time (with a
+deadline, :data:`FIRST_MOVES_BATCH` first, then about a tenth of the time
+left each) and the
 filters are given :data:`ARCS_PER_FILTER_BATCH` arcs at a time (every arc
 of a move in the same batch, so a filter decides each path once); between
 batches a :class:`~.build.BuildClock` ends the build with
@@ -81,6 +83,10 @@ _BLOCK_PAIRS = 200_000
 #: Moves given to the proof at once: its working memory grows with the moves it holds (about 40 kB
 #: each at the peak), the results it keeps are about 2 kB a move.
 MOVES_PER_BATCH = 6000
+
+#: With a deadline, the first batch of moves: small, so that its pace tells soon whether the rest
+#: fits in the time left (6,000 moves take 2-8 s on a busy machine).
+FIRST_MOVES_BATCH = 300
 
 #: Node arcs given to an arc filter at once (whole moves: a move's arcs are never split).
 ARCS_PER_FILTER_BATCH = 20_000
@@ -205,13 +211,20 @@ def decide_scene_moves(scene: Scene, free: np.ndarray, kin: ArmKinematics | None
     solutions = kin.solve(tcp)
     parts = []
     began = time.perf_counter()
-    for lo in range(0, max(len(first), 1), MOVES_PER_BATCH):
-        a, b = first[lo:lo + MOVES_PER_BATCH], second[lo:lo + MOVES_PER_BATCH]
+    timed = clock is not None and clock.deadline is not None
+    lo, size = 0, min(FIRST_MOVES_BATCH, MOVES_PER_BATCH) if timed else MOVES_PER_BATCH
+    while lo < len(first) or not parts:
+        a, b = first[lo:lo + size], second[lo:lo + size]
         parts.append(decide_moves(kin, tcp[a], tcp[b], setup.margins, speed_mm_s(scene.program.speed),
                                   ORIENTATION_SPEED_DEG_S, start_joints=solutions[a], end_joints=solutions[b],
                                   slow_down=setup.slow_down))
+        lo += len(a)
         if clock is not None:
-            clock.check(lo + len(a), len(first), began, "arm moves")
+            clock.check(lo, len(first), began, "arm moves")
+        if timed:  # batches of about a tenth of the time left at the pace so far (the graph is the same)
+            pace = lo / max(time.perf_counter() - began, 1e-9)
+            left = max(clock.deadline - time.perf_counter(), 0.0)
+            size = int(min(MOVES_PER_BATCH, max(FIRST_MOVES_BATCH, 0.1 * left * pace)))
     results = joined_results(parts)
     pair = np.full((n, n), -1, dtype=np.int64)
     pair[first, second] = pair[second, first] = np.arange(len(first))
