@@ -22,9 +22,10 @@ test: $(STAMP)
 check: $(STAMP)
 	$(BIN)/python -m pytest -q -m "not slow"
 
-# The fuzz targets with 10,000 examples each (long: about 20 minutes).
+# The fuzz targets with 10,000 examples each (long: hours on 2 cores); FUZZ_EXAMPLES=N for another budget.
+FUZZ_EXAMPLES ?= 10000
 fuzz: $(STAMP)
-	ROBTEST_HYPOTHESIS_PROFILE=fuzz $(BIN)/python -m pytest -q -m fuzz --hypothesis-show-statistics
+	ROBTEST_HYPOTHESIS_PROFILE=fuzz ROBTEST_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(BIN)/python -m pytest -q -m fuzz --hypothesis-show-statistics
 
 bench: $(STAMP)
 	$(BIN)/robtest bench reach

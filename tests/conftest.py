@@ -2,7 +2,9 @@
 
 Hypothesis profiles: ``ROBTEST_HYPOTHESIS_PROFILE=fuzz`` (what ``make fuzz``
 sets) runs every property test, the fuzz targets (marker ``fuzz``) among
-them, with 10,000 examples each; without it hypothesis's default budget applies.
+them, with 10,000 examples each (``ROBTEST_FUZZ_EXAMPLES=N`` for another
+budget: ``make fuzz FUZZ_EXAMPLES=500``); without it hypothesis's default
+budget applies.
 """
 
 import os
@@ -15,7 +17,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 settings.register_profile(
     "fuzz",
-    max_examples=10_000,
+    max_examples=int(os.environ.get("ROBTEST_FUZZ_EXAMPLES", "10000")),
     deadline=None,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large, HealthCheck.filter_too_much],
 )
