@@ -253,6 +253,17 @@ def header_lines(plan: Plan) -> list[str]:
     ]
 
 
+def setting_problems(settings, convert) -> list[tuple[tuple, str]]:
+    """The settings ``(path, value)`` that ``convert(value, EmitError)`` refuses, with its reason."""
+    problems = []
+    for path, value in settings:
+        try:
+            convert(value, EmitError)
+        except EmitError as exc:
+            problems.append((path, str(exc).split(": ", 1)[-1]))
+    return problems
+
+
 def first_problem(problems: list[tuple[tuple, str]]) -> None:
     """Raise the first of ``problems`` as an :class:`EmitError` (``path: message``)."""
     if problems:

@@ -51,7 +51,7 @@ from ..arm.model import ArmSetup
 from ..errors import EmitError
 from ..plan import Plan
 from ..scene.model import ProgramSpec
-from ..scene.program import speed_mm_s
+from ..scene.program import setting_paths, speed_mm_s
 from .common import check_arm, check_tool, first_problem, plan_arm_setup, program_setup
 from .numbers import DEGREE_DECIMALS, MM_DECIMALS, fixed
 
@@ -118,13 +118,7 @@ def check_program(program: ProgramSpec, arm: ArmSetup | None = None) -> list[tup
     if not (_NAME.match(name) and len(name) <= MAX_NAME_LENGTH):
         problems.append((("program", "module"), f"{name!r} is not a TP program name (a letter, then letters, "
                                                 f"digits or _, at most {MAX_NAME_LENGTH} characters)"))
-    speeds = [(("program", "speed"), program.speed)]
-    zones = [(("program", "zone"), program.zone)]
-    for i, move in enumerate(program.moves):
-        if move.speed is not None:
-            speeds.append((("program", "moves", i, "speed"), move.speed))
-        if move.zone is not None:
-            zones.append((("program", "moves", i, "zone"), move.zone))
+    speeds, zones = setting_paths(program)
     for path, speed in speeds:
         try:
             value = speed_mm_s(speed, EmitError)

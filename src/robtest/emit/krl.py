@@ -53,8 +53,9 @@ from ..arm.model import ArmSetup
 from ..errors import EmitError
 from ..plan import Plan
 from ..scene.model import ProgramSpec
-from ..scene.program import speed_mm_s, zone_radius_mm
-from .common import blend_radii, check_arm, check_tool, first_problem, header_lines, plan_arm_setup, program_setup
+from ..scene.program import setting_paths, speed_mm_s, zone_radius_mm
+from .common import (blend_radii, check_arm, check_tool, first_problem, header_lines, plan_arm_setup, program_setup,
+                     setting_problems)
 from .numbers import DEGREE_DECIMALS, METRE_DECIMALS, MM_DECIMALS, fixed
 
 __all__ = ["emit_krl", "check_program", "frame_text", "KRL_KEYWORDS", "MAX_NAME_LENGTH", "TOOL_NAME",
@@ -123,17 +124,8 @@ def check_program(program: ProgramSpec, arm: ArmSetup | None = None) -> list[tup
                          f"{MAX_NAME_LENGTH} characters, not a keyword)"))
     elif name.upper() in (TOOL_NAME, BASE_NAME, START_NAME) or _POINT_NAME.match(name):
         problems.append((("program", "module"), f"{name!r} is a name the program declares; choose another"))
-    settings = [(("program", "speed"), speed_mm_s, program.speed), (("program", "zone"), zone_radius_mm, program.zone)]
-    for i, move in enumerate(program.moves):
-        if move.speed is not None:
-            settings.append((("program", "moves", i, "speed"), speed_mm_s, move.speed))
-        if move.zone is not None:
-            settings.append((("program", "moves", i, "zone"), zone_radius_mm, move.zone))
-    for path, convert, value in settings:
-        try:
-            convert(value, EmitError)
-        except EmitError as exc:
-            problems.append((path, str(exc).split(": ", 1)[-1]))
+    speeds, zones = setting_paths(program)
+    problems += setting_problems(speeds, speed_mm_s) + setting_problems(zones, zone_radius_mm)
     problems += check_tool(program, arm)
     problems += check_arm("krl", arm, needs_joints="the start is written as axis values (PTP), which only "
                                                   "a plan with joints has")

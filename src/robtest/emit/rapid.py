@@ -62,8 +62,9 @@ from ..arm.model import ArmSetup
 from ..errors import EmitError
 from ..plan import Plan
 from ..scene.model import ProgramSpec
-from ..scene.program import is_predefined_speed, speed_mm_s, zone_radius_mm
-from .common import check_arm, check_tool, first_problem, header_lines, plan_arm_setup, program_setup
+from ..scene.program import is_predefined_speed, setting_paths, speed_mm_s, zone_radius_mm
+from .common import (check_arm, check_tool, first_problem, header_lines, plan_arm_setup, program_setup,
+                     setting_problems)
 from .numbers import DEGREE_DECIMALS, MM_DECIMALS, QUATERNION_DECIMALS, fixed
 
 __all__ = [
@@ -249,24 +250,10 @@ def check_program(program: ProgramSpec, arm: ArmSetup | None = None) -> list[tup
             problems.append((("program", key), f"{name!r} is a name RAPID predefines; choose another"))
         else:
             valid.append((key, name))
-    speeds = [(("program", "speed"), program.speed)]
-    zones = [(("program", "zone"), program.zone)]
-    for i, move in enumerate(program.moves):
-        if move.speed is not None:
-            speeds.append((("program", "moves", i, "speed"), move.speed))
-        if move.zone is not None:
-            zones.append((("program", "moves", i, "zone"), move.zone))
-    for path, speed in speeds:
-        if not is_predefined_speed(speed):
-            try:
-                speed_mm_s(speed, EmitError)
-            except EmitError as exc:
-                problems.append((path, str(exc).split(": ", 1)[-1]))
-    for path, zone in zones:
-        try:
-            zone_radius_mm(zone, EmitError)
-        except EmitError as exc:
-            problems.append((path, str(exc).split(": ", 1)[-1]))
+    speeds, zones = setting_paths(program)
+    problems += setting_problems([(path, speed) for path, speed in speeds if not is_predefined_speed(speed)],
+                                 speed_mm_s)
+    problems += setting_problems(zones, zone_radius_mm)
     if not program.acceleration_mm_s2 >= MIN_ACCELERATION_MM_S2:
         problems.append((("program", "acceleration"),
                          f"PathAccLim takes at least 0.1 m/s^2 (100 mm/s^2), got {program.acceleration_mm_s2!r}"))

@@ -36,8 +36,9 @@ from ..arm.model import ArmSetup
 from ..errors import EmitError
 from ..plan import Plan
 from ..scene.model import ProgramSpec
-from ..scene.program import speed_mm_s, zone_radius_mm
-from .common import blend_radii, check_arm, check_tool, first_problem, header_lines, plan_arm_setup, program_setup
+from ..scene.program import setting_paths, speed_mm_s, zone_radius_mm
+from .common import (blend_radii, check_arm, check_tool, first_problem, header_lines, plan_arm_setup, program_setup,
+                     setting_problems)
 from .numbers import METRE_DECIMALS, MM_DECIMALS, RADIAN_DECIMALS, fixed
 
 __all__ = ["emit_urscript", "check_program", "rotation_vector_from_quaternion", "START_JOINT_SPEED"]
@@ -115,17 +116,8 @@ def check_program(program: ProgramSpec, arm: ArmSetup | None = None) -> list[tup
                          f"{name!r} is not a URScript name (a letter, then letters, digits or _, not a keyword)"))
     elif name in _CALLED:
         problems.append((("program", "module"), f"{name!r} is a name the program calls; choose another"))
-    settings = [(("program", "speed"), speed_mm_s, program.speed), (("program", "zone"), zone_radius_mm, program.zone)]
-    for i, move in enumerate(program.moves):
-        if move.speed is not None:
-            settings.append((("program", "moves", i, "speed"), speed_mm_s, move.speed))
-        if move.zone is not None:
-            settings.append((("program", "moves", i, "zone"), zone_radius_mm, move.zone))
-    for path, convert, value in settings:
-        try:
-            convert(value, EmitError)
-        except EmitError as exc:
-            problems.append((path, str(exc).split(": ", 1)[-1]))
+    speeds, zones = setting_paths(program)
+    problems += setting_problems(speeds, speed_mm_s) + setting_problems(zones, zone_radius_mm)
     acceleration = program.acceleration_mm_s2
     if not (isinstance(acceleration, (int, float)) and math.isfinite(acceleration) and acceleration > 0):
         problems.append((("program", "acceleration"), f"must be > 0 mm/s^2, got {acceleration!r}"))

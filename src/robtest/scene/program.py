@@ -19,6 +19,7 @@ import math
 from ..errors import RobtestError
 
 __all__ = [
+    "setting_paths",
     "PREDEFINED_SPEEDS_MM_S",
     "ZONE_RADII_MM",
     "VMAX",
@@ -118,6 +119,28 @@ def zone_radius_mm(zone: str, error: type[RobtestError] = RobtestError) -> float
         raise error(
             f"program.zone: unknown zonedata {zone!r} (fine, z0, z1, z5, z10 ... z200)"
         ) from None
+
+
+def setting_paths(program) -> tuple[list[tuple[tuple, object]], list[tuple[tuple, object]]]:
+    """Every speed and every zone a program section gives, each with its path in the scene.
+
+    Examples
+    --------
+    >>> from robtest.scene.model import MoveSetting, ProgramSpec
+    >>> speeds, zones = setting_paths(ProgramSpec(moves=(MoveSetting("b", speed="v200"),)))
+    >>> speeds
+    [(('program', 'speed'), 'v1000'), (('program', 'moves', 0, 'speed'), 'v200')]
+    >>> zones
+    [(('program', 'zone'), 'fine')]
+    """
+    speeds = [(("program", "speed"), program.speed)]
+    zones = [(("program", "zone"), program.zone)]
+    for i, move in enumerate(program.moves):
+        if move.speed is not None:
+            speeds.append((("program", "moves", i, "speed"), move.speed))
+        if move.zone is not None:
+            zones.append((("program", "moves", i, "zone"), move.zone))
+    return speeds, zones
 
 
 def move_settings(program, path) -> list[tuple[str | float, str]]:
