@@ -124,3 +124,10 @@ def test_every_target_the_scene_allows_is_written(tmp_path):
     assert main(["plan", FIG3, "-o", str(tmp_path), "--solver", "dfs", "-q", "--target", "rapid,urscript,abb_mpe"]) == 0
     names = {p.name for p in tmp_path.iterdir()}
     assert {"trajectories_test.mod", "trajectories_test.script", "trajectories_test_abb_mpe.py"} <= names
+
+
+def test_an_arm_scene_writes_its_vendors_language_by_default(tmp_path):
+    out = tmp_path / "out"
+    assert main(["plan", str(EXAMPLES / "cell_irb2400.yaml"), "-o", str(out), "-q", "--time-limit", "5"]) == 0
+    programs = {p.suffix for p in out.iterdir()} & {".mod", ".script", ".src", ".ls"}
+    assert programs == {".mod"}  # ABB's RAPID only: URScript is refused for an ABB arm

@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..emit import DEFAULT_TARGETS, EMITTERS
+from ..emit import DEFAULT_TARGETS, EMITTERS, default_targets
 from ..emit.options import LABEL_CHOICES, MOVE_CHOICES, REPORT_NAME
 from ..solve import SOLVERS
 from .args import non_negative_float, positive_float, whole_number
@@ -29,9 +29,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", metavar="FILE", help="write the result file here")
     p.add_argument("-o", "--output-dir", metavar="DIR",
                    help="write the result file, graph file, programs and a picture into DIR")
-    p.add_argument("--target", type=targets, default=DEFAULT_TARGETS, metavar="LIST",
+    p.add_argument("--target", type=targets, metavar="LIST",
                    help=f"programs to write with -o, comma-separated: {', '.join(EMITTERS)} "
-                        f"(default {','.join(DEFAULT_TARGETS)})")
+                        f"(default: the arm's vendor's language; {','.join(DEFAULT_TARGETS)} without an arm)")
     p.add_argument("--force", action="store_true",
                    help="with -o: replace files in DIR that robtest did not write")
     p.add_argument("--report", nargs="?", const="", metavar="FILE",
@@ -72,10 +72,11 @@ def run(args: argparse.Namespace) -> int:
         max_visits=args.max_visits,
         time_limit_s=args.time_limit,
     )
-    check_request(scene, search, args.target if args.output_dir else ())  # before searching, located
+    chosen = args.target or default_targets(scene.arm)
+    check_request(scene, search, chosen if args.output_dir else ())  # before searching, located
     report_file = _report_file(args)  # refusals before searching, not after
     if args.output_dir:
-        names = output_names(scene.program.module, args.target)
+        names = output_names(scene.program.module, chosen)
         check_output_dir(args.output_dir, names + ([REPORT_NAME] if report_file == "" else []), args.force)
     line = ProgressLine(enabled=not args.quiet)
     try:
@@ -95,7 +96,7 @@ def run(args: argparse.Namespace) -> int:
         files[args.json] = json_text(plan.to_dict(deterministic=args.deterministic))
     outputs = {}
     if args.output_dir:
-        outputs = plan_outputs(plan, graph, scene, args.target, deterministic=args.deterministic,
+        outputs = plan_outputs(plan, graph, scene, chosen, deterministic=args.deterministic,
                                picture=PictureOptions(args.labels, args.moves), steps=steps)
     if report_file is not None:
         from ..report import report_html

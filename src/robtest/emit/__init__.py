@@ -28,6 +28,8 @@ __all__ = [
     "SUFFIXES",
     "PROGRAM_CHECKS",
     "DEFAULT_TARGETS",
+    "VENDOR_TARGETS",
+    "default_targets",
     "get_emitter",
     "get_program_check",
     "program_files",
@@ -52,8 +54,26 @@ SUFFIXES: dict[str, str | tuple[str, ...]] = {
     "abb_mpe": "_abb_mpe.py",
 }
 
-#: The targets ``robtest plan -o`` writes unless told otherwise.
+#: The targets ``robtest plan -o`` writes unless told otherwise, for a scene without an arm.
 DEFAULT_TARGETS: tuple[str, ...] = ("rapid", "urscript")
+
+#: The target written by default for an arm of each vendor (``Arm.vendor``).
+VENDOR_TARGETS: dict[str, str] = {"ABB": "rapid", "Universal Robots": "urscript", "KUKA": "krl", "FANUC": "fanuc"}
+
+
+def default_targets(arm_setup) -> tuple[str, ...]:
+    """The targets ``plan -o`` writes unless told: the arm's vendor's language, else :data:`DEFAULT_TARGETS`.
+
+    Examples
+    --------
+    >>> from robtest.arm.catalog import arm_by_name
+    >>> from robtest.arm.model import ArmSetup
+    >>> default_targets(None), default_targets(ArmSetup(arm_by_name("kuka_kr16_2")))
+    (('rapid', 'urscript'), ('krl',))
+    """
+    if arm_setup is None or arm_setup.arm.vendor not in VENDOR_TARGETS:
+        return DEFAULT_TARGETS
+    return (VENDOR_TARGETS[arm_setup.arm.vendor],)
 
 #: target name -> ``"module:function"`` of a ``check(program, arm) -> [(path, message), ...]``
 #: (empty: it can write every setting).
