@@ -26,6 +26,7 @@ Figures are timings on a shared machine: compare them within one run.
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 
 import numpy as np
 import trimesh
@@ -120,7 +121,7 @@ def _cell_figures(scene: Scene):
     tcp[:, :3, 3] = scene.positions
     tcp[:, :3, :3] = Rotation.from_quat([p.orientation for p in scene.points], scalar_first=True).as_matrix()
     t0 = time.perf_counter()
-    graph = build_graph(scene)
+    graph = build_graph(replace(scene, arm=None, arm_links=None))  # the points' own test, without the arm
     tcp_s = time.perf_counter() - t0
     i, j = np.triu_indices(len(tcp), 1)
     free = graph.blocked_by[i, j] < 0
