@@ -10,7 +10,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from ..emit import DEFAULT_TARGETS, EMITTERS
+from ..emit import DEFAULT_TARGETS, EMITTERS, default_targets
 from ..emit.options import LABEL_CHOICES, MOVE_CHOICES, REPORT_NAME
 from ..solve import SOLVERS
 from .args import non_negative_float, positive_float, whole_number
@@ -30,9 +30,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", metavar="FILE", help="write the result file here")
     p.add_argument("-o", "--output-dir", metavar="DIR",
                    help="write the result file, graph file, programs and a picture into DIR")
-    p.add_argument("--target", type=targets, default=DEFAULT_TARGETS, metavar="LIST",
+    p.add_argument("--target", type=targets, metavar="LIST",
                    help=f"programs to write with -o, comma-separated: {', '.join(EMITTERS)} "
-                        f"(default {','.join(DEFAULT_TARGETS)})")
+                        f"(default: the arm's vendor's language; {','.join(DEFAULT_TARGETS)} without an arm)")
     p.add_argument("--force", action="store_true",
                    help="replace files (FILE, or in DIR) that robtest did not write")
     p.add_argument("--report", nargs="?", const="", metavar="FILE",
@@ -75,13 +75,14 @@ def run(args: argparse.Namespace) -> int:
         max_visits=args.max_visits,
         time_limit_s=args.time_limit,
     )
-    check_request(scene, search, args.target if args.output_dir else ())  # before searching, located
+    chosen = args.target or default_targets(scene.arm)
+    check_request(scene, search, chosen if args.output_dir else ())  # before searching, located
     report_file = _report_file(args)  # refusals before searching, not after
     folders = [args.output_dir] if args.output_dir else []
     guard = {"force": args.force, "folders": folders, "inputs": [args.scene]}
     paths = [p for p in (args.json, report_file) if p]
     if args.output_dir:
-        names = output_names(scene.program.module, args.target) + ([REPORT_NAME] if report_file == "" else [])
+        names = output_names(scene.program.module, chosen) + ([REPORT_NAME] if report_file == "" else [])
         paths += output_dir_files(args.output_dir, dict.fromkeys(names))
     check_outputs(paths, **guard)
     if args.output_dir:
@@ -106,7 +107,7 @@ def run(args: argparse.Namespace) -> int:
         steps = Steps(enabled=not args.quiet)
         files = {}
         if plan.path or not plan.interrupted:  # interrupted before any trajectory: nothing to keep
-            files = _files(args, plan, graph, scene, report_file, steps)
+            files = _files(args, chosen, plan, graph, scene, report_file, steps)
         with steps("writing"):
             written = write_outputs(files, **guard, output_set=OUTPUT_SET if folders else None)
         if not args.quiet:
@@ -184,8 +185,8 @@ def summary(plan, outputs: dict[str, float] | None = None) -> str:
     return "\n".join(lines)
 
 
-def _files(args, plan, graph, scene, report_file, steps) -> dict:
-    """Path -> content of every file the options ask for."""
+def _files(args, chosen, plan, graph, scene, report_file, steps) -> dict:
+    """Path -> content of every file the options ask for (``chosen``: the program targets)."""
     from ..emit.options import PictureOptions
     from ..emit.outputs import output_dir_files, plan_outputs
     from ..io import json_bytes
@@ -195,7 +196,7 @@ def _files(args, plan, graph, scene, report_file, steps) -> dict:
         files[args.json] = json_bytes(plan.to_dict(deterministic=args.deterministic))
     outputs = {}
     if args.output_dir:
-        outputs = plan_outputs(plan, graph, scene, args.target, deterministic=args.deterministic,
+        outputs = plan_outputs(plan, graph, scene, chosen, deterministic=args.deterministic,
                                picture=PictureOptions(args.labels, args.moves), steps=steps)
     if report_file is not None and graph is not None:
         from ..report import report_html
