@@ -75,8 +75,10 @@ results: out/
     for record in before.values():  # every row describes files that are there, whole
         for name in record.files:
             assert (tmp_path / "out" / record.folder / name).stat().st_size > 0
-    leftovers = [p for p in (tmp_path / "out").rglob(".*")]
-    assert leftovers == []  # no temporary file of a write cut short
+    from robtest.io import MANIFEST_NAME
+
+    leftovers = [p for p in (tmp_path / "out").rglob(".*") if p.name != MANIFEST_NAME]
+    assert leftovers == []  # no temporary file of a write cut short (each run folder has its manifest)
 
     assert main(["campaign", str(path), "--scheduler", client.scheduler.address, "-q"]) == 0
     after = recorded(store_path)

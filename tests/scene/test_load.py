@@ -479,7 +479,7 @@ def test_a_scene_too_large_for_the_memory_limit_is_refused_before_its_costs(tmp_
     assert problems == [
         f"{tmp_path / 'scene.yaml'}:{_line_of(tmp_path, 'points:')}: points: 3 points need about 288 bytes for the "
         "costs and the graph (32 bytes for each of the 3x3 pairs), beyond the memory limit 287 bytes: "
-        "use fewer points, or raise the limit"
+        "use fewer points, or raise the limit (--max-memory)"
     ]
 
 
@@ -510,7 +510,7 @@ def test_a_hundred_thousand_points_are_refused_in_a_real_process(tmp_path):
     assert re.fullmatch(
         r"robtest graph: .*s\.yaml:3: points: 100000 points need about 298\.0 GiB for the costs and the graph "
         r"\(32 bytes for each of the 100000x100000 pairs\), beyond the memory limit .* GiB \(50% of this "
-        r"machine's .*\): use fewer points, or raise the limit\n", proc.stderr), proc.stderr
+        r"machine's .*\): use fewer points, or raise the limit \(--max-memory\)\n", proc.stderr), proc.stderr
 
 
 @pytest.mark.parametrize("source", ["/dev/zero", "FIFO"])

@@ -315,7 +315,8 @@ def run_tasks(
             names = []
             if outcome.files:
                 folder = results / task.folder
-                write_outputs({folder / name: content for name, content in outcome.files.items()})
+                write_outputs({folder / name: content for name, content in outcome.files.items()},
+                              folders=[folder])  # the run's own folder, created as needed
                 names = list(outcome.files)
             store.record(task, outcome, attempts[task.key], names, campaign)
         if outcome.status == FAILED:

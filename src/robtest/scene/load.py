@@ -234,7 +234,7 @@ def _check_memory(f: Field, n_points: int, limits: ReadLimits) -> None:
         f.report(
             f"{n_points} points need about {format_bytes(need)} for the costs and the graph "
             f"({limits.pair_bytes} bytes for each of the {n_points}x{n_points} pairs), beyond {named}: "
-            "use fewer points, or raise the limit"
+            "use fewer points, or raise the limit (--max-memory)"
         )
         f.problems.raise_if_any()
 
