@@ -67,3 +67,34 @@ def test_a_reader_that_leaves_early_gets_no_traceback():
     err = proc.stderr.read().decode()
     assert proc.wait(timeout=60) == 0
     assert "Traceback" not in err
+
+
+@pytest.mark.parametrize("signal_exc, status, word", [("KeyboardInterrupt", 130, "interrupted"),
+                                                      ("Terminated", 143, "terminated")])
+def test_a_signal_during_an_extensions_import_is_an_interruption(monkeypatch, capsys, signal_exc, status, word):
+    """A signal while a compiled module initialises comes back as its ImportError (pybind11's
+    "initialization failed", the signal's exception as its cause): status 130/143, not 3."""
+    import robtest.cli.graph as graph_command
+    from robtest import errors
+
+    def interrupted_import(args):
+        try:
+            raise getattr(errors, signal_exc, KeyboardInterrupt)()
+        except KeyboardInterrupt as exc:
+            raise ImportError("initialization failed") from exc
+
+    monkeypatch.setattr(graph_command, "run", interrupted_import)
+    assert main(["graph", "any.yaml"]) == status
+    err = capsys.readouterr().err
+    assert err == f"robtest graph: {word}\n"
+
+
+def test_an_import_error_of_its_own_is_still_an_internal_error(monkeypatch, capsys):
+    import robtest.cli.graph as graph_command
+
+    def broken(args):
+        raise ImportError("initialization failed")
+
+    monkeypatch.setattr(graph_command, "run", broken)
+    assert main(["graph", "any.yaml"]) == 3
+    assert "internal error" in capsys.readouterr().err

@@ -174,11 +174,32 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{prefix}: interrupted", file=sys.stderr)
         return EXIT_STATUS[2]
     except Exception as exc:  # the one place every escaping error is turned into a status
+        signal_exc = _interruption_under(exc)
+        if signal_exc is not None:
+            terminated = isinstance(signal_exc, Terminated)
+            print(f"{prefix}: {'terminated' if terminated else 'interrupted'}", file=sys.stderr)
+            return EXIT_STATUS[15 if terminated else 2]
         if debug:
             traceback.print_exc()
         status, message = _explained(exc, command)
         print(f"{prefix}: {message}", file=sys.stderr)
         return status
+
+
+def _interruption_under(exc: BaseException) -> KeyboardInterrupt | None:
+    """The Ctrl-C or SIGTERM an error wraps, if any.
+
+    A signal that arrives while a compiled extension initialises comes back
+    as that extension's ImportError ("initialization failed", the signal's
+    exception as its cause): it is still the user's interruption.
+    """
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return exc
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return None
 
 
 def _explained(exc: Exception, command: str | None) -> tuple[int, str]:
