@@ -40,6 +40,7 @@ from .graph.model import Graph
 from .io import rounded
 from .limits import PLAN_PAIR_BYTES, require_memory
 from .scene.fields import Field, Problems, describe
+from .scene.limits import MAX_LENGTH_MM
 from .scene.model import CheckSpec, ProgramSpec, Scene, SearchSpec
 from .scene.sections import parse_check, parse_program, parse_search, program_to_dict
 from .scene.yamlsource import parse_document
@@ -592,6 +593,10 @@ def _waypoints(f: Field) -> tuple[Waypoint, ...]:
             continue
         name = item.at("name").text()
         at = item.at("at").vector(3)
+        if at is not None and not np.all(np.abs(at) <= MAX_LENGTH_MM):
+            # as in a scene: beyond it no timing, program or check is meaningful (ruckig fails)
+            item.at("at").report(f"coordinates must be within ±{MAX_LENGTH_MM:g} mm")
+            at = None
         orientation = None
         if item.at("orientation").quaternion(default=None) is not None:
             # as written (rounded by the writer), not normalised again: the same programs

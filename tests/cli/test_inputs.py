@@ -3,6 +3,7 @@ a FIFO waited for ever, /dev/urandom and /dev/zero were read until the memory ra
 
 from __future__ import annotations
 
+import json
 import os
 
 import pytest
@@ -43,3 +44,28 @@ def test_a_folder_as_a_result_file(tmp_path):
 
 def test_the_examples_still_read(tmp_path):
     assert robtest("graph", EXAMPLES / "fig3.yaml", "-q").returncode == 0
+
+
+@pytest.mark.parametrize("command", [["random", "-o", "{o}/s.yaml"],
+                                     ["simulate", str(DATA / "logs" / "plan-square.json"), "-o", "{o}/log.csv",
+                                      "--fault", "noise"],
+                                     ["bench", "check", "--json", "{o}/b.json"]])
+def test_a_negative_seed_is_an_argument_error(command, tmp_path):
+    """Found by the fuzzer: numpy refuses a negative seed deep inside, an internal error (status 3)."""
+    done = robtest(*[a.format(o=tmp_path) for a in command], "--seed", "-1")
+    assert done.returncode == 2 and "argument --seed: must be >= 0, got -1" in done.stderr, done.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_result_file_with_a_coordinate_beyond_any_cell_is_refused_at_it(tmp_path):
+    """Found by the fuzzer: 1.2e21 mm reached the timing (ruckig's error, status 3)."""
+    data = json.loads((DATA / "logs" / "plan-square.json").read_text())
+    data["waypoints"][2]["at"][0] = 1180591620717411303424
+    plan = tmp_path / "plan.json"
+    plan.write_text(json.dumps(data, indent=2))
+    done = robtest("simulate", plan, "-o", tmp_path / "log.csv")
+    lines = plan.read_text().splitlines()
+    line = lines.index('        1180591620717411303424,')  # 1-based: the line before it, its "at": [
+    assert done.returncode == 2, done.stderr
+    assert f"{plan}:{line}: waypoints[2].at: coordinates must be within ±1e+06 mm" in done.stderr, done.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["plan.json"]

@@ -104,7 +104,7 @@ def reach_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--points", type=whole_number(2), default=1000, metavar="N", help="points (default 1000)")
     p.add_argument("--zones", type=whole_number(1), default=20, metavar="K",
                    help="zones, robot included (default 20)")
-    p.add_argument("--seed", type=int, default=1, metavar="S", help="scene seed (default 1)")
+    p.add_argument("--seed", type=whole_number(0), default=1, metavar="S", help="scene seed (default 1)")
     p.add_argument("--baseline-pairs", type=whole_number(1), default=1500, metavar="P",
                    help="pairs timed in the per-pair Python loop (default 1500)")
     p.add_argument("--repeat", type=whole_number(1), default=3, metavar="R",
@@ -219,7 +219,7 @@ def bench_paper(args: argparse.Namespace) -> int:
 
 def implicit_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--points", type=whole_number(10), default=100, help="points of the instance (default 100)")
-    p.add_argument("--seed", type=int, default=1, help="instance seed (default 1)")
+    p.add_argument("--seed", type=whole_number(0), default=1, help="instance seed (default 1)")
     p.add_argument("--repeat", type=whole_number(1), default=3, help="runs per timing, best kept (default 3)")
 
 
@@ -236,7 +236,7 @@ def bench_implicit(args: argparse.Namespace) -> int:
 def check_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--rows", type=whole_number(1000), default=2_000_000, metavar="N",
                    help="samples in the log (default 2,000,000: 5.6 hours at 10 ms)")
-    p.add_argument("--seed", type=int, default=1, metavar="S", help="plan seed (default 1)")
+    p.add_argument("--seed", type=whole_number(0), default=1, metavar="S", help="plan seed (default 1)")
     p.add_argument("--repeat", type=whole_number(1), default=2, metavar="R",
                    help="runs of each process, the best kept (default 2)")
     p.add_argument("--arm", metavar="NAME",
@@ -262,7 +262,7 @@ def bench_check(args: argparse.Namespace) -> int:
 def picture_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--points", type=sizes, default=(14, 300, 1000), metavar="N,N,...",
                    help="sizes to draw (default 14,300,1000)")
-    p.add_argument("--seed", type=int, default=1, help="random cell seed (default 1)")
+    p.add_argument("--seed", type=whole_number(0), default=1, help="random cell seed (default 1)")
     p.add_argument("--repeat", type=whole_number(1), default=2, help="best of this many runs (default 2)")
     p.add_argument("--baseline-up-to", type=whole_number(0), default=300, metavar="N",
                    help="draw everything as the baseline up to N points (default 300)")
@@ -293,7 +293,7 @@ def kinematics_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--arm", default="abb_irb2400", help="catalog arm (default abb_irb2400)")
     p.add_argument("--points", type=sizes, default=(100, 300), metavar="N,N,...",
                    help="cell sizes (default 100,300)")
-    p.add_argument("--seed", type=int, default=1, metavar="S", help="cell seed (default 1)")
+    p.add_argument("--seed", type=whole_number(0), default=1, metavar="S", help="cell seed (default 1)")
     p.add_argument("--speed", type=positive_float, default=1000.0, metavar="MM_S",
                    help="programmed TCP speed, mm/s (default 1000, RAPID v1000)")
     p.add_argument("--compare", type=whole_number(0), default=1000, metavar="M",
@@ -325,7 +325,7 @@ def bench_kinematics(args: argparse.Namespace) -> int:
 def collide_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--points", type=sizes, default=(100, 300), metavar="N,N,...",
                    help="cell sizes (default 100,300)")
-    p.add_argument("--seed", type=int, default=1, metavar="S", help="cell seed (default 1)")
+    p.add_argument("--seed", type=whole_number(0), default=1, metavar="S", help="cell seed (default 1)")
     p.add_argument("--compare", type=whole_number(0), default=200, metavar="M",
                    help="paths of the first cell checked by sampling (default 200)")
     p.add_argument("--json", metavar="FILE", help="also write the figures as JSON")

@@ -16,7 +16,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--points", type=whole_number(1), default=20, metavar="N", help="points (default 20)")
     p.add_argument("--zones", type=whole_number(0), default=6, metavar="K",
                    help="zones, the robot's body included (default 6)")
-    p.add_argument("--seed", type=int, default=0, metavar="S", help="random seed (default 0)")
+    p.add_argument("--seed", type=whole_number(0), default=0, metavar="S", help="random seed (default 0)")
     p.add_argument("-o", "--output", required=True, metavar="FILE", help="scene file to write (YAML)")
     p.add_argument("--force", action="store_true", help="replace FILE even if robtest did not write it")
 

@@ -9,7 +9,7 @@ from ..check.trace import csv_from_trace
 from ..errors import FaultError
 from ..io import check_outputs, json_bytes, write_outputs
 from ..plan import read_plan
-from .args import positive_float
+from .args import positive_float, whole_number
 
 DESCRIPTION = (
     "Time the plan's moves (time-optimal speed profile at the program's speed and "
@@ -41,7 +41,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--force", action="store_true", help="replace LOG (and --json FILE) even if robtest did not write them")
     p.add_argument("--fault", action="append", default=[], metavar="KIND[:AMOUNT]",
                    type=_fault, help=FAULT_HELP)
-    p.add_argument("--seed", type=int, default=0, help="seed of every random draw (default 0)")
+    p.add_argument("--seed", type=whole_number(0), default=0, help="seed of every random draw (default 0)")
     p.add_argument("--period-ms", type=positive_float, default=10.0, metavar="MS",
                    help="sampling period in ms (default 10, as the paper's controllers)")
     p.add_argument("--json", metavar="FILE",
