@@ -488,13 +488,16 @@ def _k_trajectories(state: _Suite) -> SuiteSearch:
         state.stats["exact_status"] = exact.status
         if request.deterministic:
             clock.charge(exact.work_s)
-        if exact.paths:
+        # the model rounds costs to integers: a path just below the threshold may slip in
+        zero = np.zeros(cover.size)
+        valid = [p for p in exact.paths if state.candidate(p, zero) is not None]
+        if valid:
             mine = cover.weight(_union(cover, paths))
-            if cover.weight(_union(cover, exact.paths)) > mine + _gain_tolerance(cover, None):
-                paths = list(exact.paths)
+            if cover.weight(_union(cover, valid)) > mine + _gain_tolerance(cover, None):
+                paths = valid
         if exact.bound is not None and exact.bound < bound.weight:
             bound = replace(bound, weight=exact.bound, weight_by="exact model")
-        proved = exact.status == "optimal"
+        proved = exact.status == "optimal" and len(valid) == len(exact.paths)
     paths = _in_suite_order(cover, state.problem, paths)
     weight = cover.weight(_union(cover, paths))
     state.report(weight, bound.weight)
