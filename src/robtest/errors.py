@@ -34,11 +34,14 @@ __all__ = [
     "InternalError",
     "SolutionError",
     "SolverError",
+    "JointPathError",
     "Terminated",
     "MissingExtraError",
     "ArmError",
     "CampaignError",
     "GraphFileError",
+    "MotionError",
+    "MeshError",
     "SuiteError",
 ]
 
@@ -158,6 +161,14 @@ class SolverError(InternalError):
     """
 
 
+class JointPathError(InternalError):
+    """A plan's joint path fails the arm's own re-check of its moves (:mod:`robtest.arm.path`).
+
+    The graph promised every move it offered the search; a path that the arm,
+    decided again without the graph, does not follow is a bug.
+    """
+
+
 class Terminated(KeyboardInterrupt):
     """The process received SIGTERM; raised in the main thread like Ctrl-C's KeyboardInterrupt."""
 
@@ -176,6 +187,31 @@ class CampaignError(RobtestError):
 
 class GraphFileError(RobtestError):
     """A columnar graph file cannot be read: missing, damaged, or not one robtest wrote."""
+
+
+class MotionError(RobtestError):
+    """A plan's path that its arm cannot follow in joint space.
+
+    Unreachable on the plan's branch, a singularity on the way (the joints
+    jump), or joints at the points a turn away from where the continuous
+    motion gets: found when the arm's motion is simulated or timed.
+    """
+
+
+class MeshError(RobtestError):
+    """A mesh file (STL, OBJ) cannot be read as a triangle mesh: damaged, truncated, empty.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong, without the file's name (the scene adds where).
+    line : int, optional
+        The 1-based line of a text file where it is wrong, when known.
+    """
+
+    def __init__(self, message: str, line: int | None = None):
+        self.line = line
+        super().__init__(message)
 
 
 class SuiteError(RobtestError):

@@ -191,3 +191,18 @@ def test_a_proved_infeasible_suite_exits_1(tmp_path, capsys):
     assert main(["suite", FIG3, "-k", "2", "--min-cost", "1e9", "--json", str(js), "--deterministic", "-q"]) == 1
     assert "infeasible" in capsys.readouterr().err
     assert json.loads(js.read_text())["status"] == "infeasible"
+
+
+@pytest.mark.slow
+def test_an_arm_cell_suite_carries_the_arm_and_its_logs_pass(tmp_path, capsys):
+    out = tmp_path / "out"
+    cell = str(EXAMPLES / "cell_irb2400.yaml")
+    assert main(["suite", cell, "-k", "2", "--time-limit", "10", "--deterministic", "-q", "-o", str(out)]) == 0
+    data = json.loads((out / "suite.json").read_text())
+    for result in data["trajectories"]:
+        assert result["arm"] == result["arm_setup"]["arm"]
+        assert all(len(w["joints"]) == 6 for w in result["waypoints"])
+    logs = [_simulate(out, tmp_path, k) for k in (1, 2)]
+    capsys.readouterr()
+    assert main(["check", str(out / "suite.json"), *logs]) == 0
+    assert "2 trajectories: PASS" in capsys.readouterr().out

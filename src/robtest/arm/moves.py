@@ -17,6 +17,10 @@ that starts at the slot's solution of the start pose and keeps
   ``joint_deg`` (the canonical start: the winding of the IK solution inside
   the limits closest to zero).
 
+A move that turns the tool by half a turn (within :data:`HALF_TURN_DEG`) is
+blocked (``configuration change``): the shortest turn has no axis there, so
+the orientation's path is not defined (a controller may turn either way).
+
 A move is OK only when all of this is proved on the whole of ``[0, 1]``. It
 is blocked with a reason either by a witness (a parameter ``t`` where the
 exact IK solution violates a condition: ``proved`` is True) or because the
@@ -85,10 +89,17 @@ __all__ = [
     "decide_moves",
     "canonical_start",
     "winding_ok",
+    "winding_limits",
     "reason_text",
+    "arm_blockers",
+    "joined_results",
 ]
 
 OK, UNREACHABLE, SHOULDER, ELBOW, WRIST, CONFIGURATION, LIMIT, SPEED = range(8)
+
+#: A move turning the tool by a half turn within this (deg) has no defined orientation path (the
+#: shortest turn has no axis: a controller may turn either way): it is blocked as a configuration change.
+HALF_TURN_DEG = 0.01
 
 #: Batches of at least twice this many moves are split over the cores.
 PARALLEL_MOVES = 2000
@@ -107,6 +118,21 @@ REASONS = {
 
 # a status with no failure yet; larger than every code so that minimum picks the first failure
 _PENDING = 99
+
+
+def arm_blockers() -> tuple[str, ...]:
+    """Every reason a move can be blocked for, as the graph names it (joints 1-6 spelled out).
+
+    Examples
+    --------
+    >>> arm_blockers()[:5], arm_blockers()[-1]
+    (('unreachable', 'shoulder singularity', 'elbow singularity', 'wrist singularity', 'configuration change'), 'joint 6 speed')
+    """
+    out = []
+    for code in (UNREACHABLE, SHOULDER, ELBOW, WRIST, CONFIGURATION, LIMIT, SPEED):
+        text = REASONS[code]
+        out += [text.replace("N", str(j)) for j in range(1, JOINTS + 1)] if "N" in text else [text]
+    return tuple(out)
 
 
 def reason_text(status: int, joint: int) -> str:
@@ -149,10 +175,17 @@ class MoveResults:
     unwrapped joint change from start to end, ``excursion`` ``(m, 8, 6, 2)``
     bounds ``[low, high]`` of each joint relative to its start value along the
     move (outer bounds: the true path is inside), ``travel`` ``(m, 8, 6)``
-    the joints' total variation over the proof's samples (a lower bound,
-    exact for monotone joints), ``rate_ratio`` ``(m, 8)`` an upper bound of
-    the largest joint rate over its limit. ``duration_s`` ``(m,)`` the
-    programmed duration. NaN where not followed. ``samples``: the IK
+    each joint's total variation along the move: on each interval of the
+    proof, that of the cubic through the exact values and rates at its ends
+    (exact for a joint monotone on the interval, an estimate of fourth order
+    in the interval's width otherwise), ``rate_ratio`` ``(m, 8)`` an upper bound of
+    the largest joint rate over its limit at the programmed speed,
+    ``cruise_s`` ``(m, 8)`` an upper bound of the time the path takes at the
+    programmed speed slowed down wherever a joint would exceed its speed (or
+    acceleration, when the arm states them) limit: the sum over the proof's
+    intervals of ``h max(T, max_k M1_k / vmax_k, max_k sqrt(M2_k / amax_k))``
+    (``T`` when no limit binds). ``duration_s`` ``(m,)`` the programmed
+    duration ``T``. NaN where not followed. ``samples``: the IK
     evaluations the decision took (both ends of every move included).
     """
 
@@ -166,6 +199,7 @@ class MoveResults:
     rate_ratio: np.ndarray
     followed: np.ndarray
     duration_s: np.ndarray
+    cruise_s: np.ndarray
     samples: int = 0
 
     @property
@@ -199,6 +233,17 @@ def winding_ok(results: "MoveResults", move, slot, start, lower, upper, margin, 
     end : (k, 6) float
         ``start`` plus the move's change (NaN where not followed).
     """
+    inside, end = winding_limits(results, move, slot, start, lower, upper, margin, reverse)
+    ok = np.asarray(results.followed)[np.asarray(move), np.asarray(slot)] & inside.all(axis=-1)
+    return ok, end
+
+
+def winding_limits(results: "MoveResults", move, slot, start, lower, upper, margin, reverse=None):
+    """Per joint, whether followed moves stay inside the limits from given start joints.
+
+    As :func:`winding_ok` (same parameters), but ``inside`` is ``(k, 6)
+    bool``, one column per joint (False also where the move is not followed).
+    """
     move, slot = np.asarray(move), np.asarray(slot)
     start = np.asarray(start, dtype=float)
     change = results.change[move, slot]
@@ -210,8 +255,7 @@ def winding_ok(results: "MoveResults", move, slot, start, lower, upper, margin, 
         change = np.where(back, -change, change)
     with np.errstate(invalid="ignore"):
         inside = (start + exc[..., 0] >= np.asarray(lower) + margin) & (start + exc[..., 1] <= np.asarray(upper) - margin)
-    ok = results.followed[move, slot] & inside.all(axis=-1)
-    return ok, start + change
+    return inside, start + change
 
 
 def canonical_start(joints, lower, upper, margin) -> np.ndarray:
@@ -268,7 +312,8 @@ class _Moves:
 class _Context:
     """The arm's constants for the proof."""
 
-    def __init__(self, kin: ArmKinematics, margins: Margins, threads: int | None = None):
+    def __init__(self, kin: ArmKinematics, margins: Margins, threads: int | None = None,
+                 slow_down: bool = False):
         arm = kin.arm
         if arm.opw is None:
             raise ArmError(f"move proofs need an OPW arm; {arm.name} is {arm.kind.upper()}")
@@ -294,6 +339,8 @@ class _Context:
         self.lower = arm.lower_deg
         self.upper = arm.upper_deg
         self.vmax = arm.max_speed_dps
+        self.amax = arm.max_accel_dps2
+        self.slow_down = slow_down
         slots = np.arange(BRANCHES)
         self.back = branch_bits(slots)[1].astype(bool)  # (8,) shoulder behind axis 1
 
@@ -444,7 +491,7 @@ def _witness(ctx: _Context, smp: _Samples, duration: np.ndarray):
     exists = ~np.isnan(smp.q[..., 0])
     rate = np.abs(smp.qd) / np.maximum(ctx.vmax * duration[:, None, None], 1e-300)
     # an infinite rate marks a singular sample (a measure is zero there): not a speed witness
-    too_fast = np.isfinite(rate) & (rate > 1.0)
+    too_fast = np.isfinite(rate) & (rate > 1.0) & (not ctx.slow_down)
     # no winding of the sampled joint is inside its limits: the path is outside there, whatever its turn
     outside = np.isnan(canonical_start(smp.q, ctx.lower, ctx.upper, m.joint_deg)) & exists[..., None]
     checks = [
@@ -625,6 +672,7 @@ def decide_moves(
     resolution: Resolution = Resolution(),
     start_joints=None,
     end_joints=None,
+    slow_down: bool = False,
 ) -> MoveResults:
     """Decide, with a proof, every move on every branch slot (see the module's contract).
 
@@ -641,6 +689,11 @@ def decide_moves(
     resolution : Resolution
     start_joints, end_joints : (m, 8, 6) float, optional
         The IK of ``start`` and ``end`` when already known (saves solving them).
+    slow_down : bool
+        The controller slows a move down so that no joint exceeds its speed
+        limit (the move is not blocked with ``joint N speed``; its
+        ``cruise_s`` grows instead). False: the programmed speed is kept and a
+        move that needs a joint beyond its limit is blocked.
 
     Returns
     -------
@@ -677,15 +730,20 @@ def decide_moves(
         end_joints = kin.solve(end)
     workers = min(os.cpu_count() or 1, max(1, m // PARALLEL_MOVES))
     if workers == 1:
-        return _decide(_Context(kin, margins), start, end, speed_mm_s, speed_deg_s, resolution,
+        return _decide(_Context(kin, margins, slow_down=slow_down), start, end, speed_mm_s, speed_deg_s, resolution,
                        np.asarray(start_joints, dtype=float), np.asarray(end_joints, dtype=float))
     # moves are decided independently: chunks on every core give the same results
     bounds = np.linspace(0, m, workers + 1).astype(int)
     with ThreadPoolExecutor(max_workers=workers) as pool:
         parts = list(pool.map(lambda k: _decide(
-            _Context(kin, margins, threads=1), start[bounds[k]:bounds[k + 1]], end[bounds[k]:bounds[k + 1]],
+            _Context(kin, margins, threads=1, slow_down=slow_down), start[bounds[k]:bounds[k + 1]], end[bounds[k]:bounds[k + 1]],
             speed_mm_s, speed_deg_s, resolution, np.asarray(start_joints[bounds[k]:bounds[k + 1]], dtype=float),
             np.asarray(end_joints[bounds[k]:bounds[k + 1]], dtype=float)), range(workers)))
+    return joined_results(parts)
+
+
+def joined_results(parts: list[MoveResults]) -> MoveResults:
+    """The results of batches of moves decided apart, as one (the moves in order)."""
     fields = [f for f in MoveResults.__dataclass_fields__ if f != "samples"]
     return MoveResults(**{f: np.concatenate([getattr(p, f) for p in parts]) for f in fields},
                        samples=sum(p.samples for p in parts))
@@ -704,6 +762,8 @@ def _decide(ctx, start, end, speed_mm_s, speed_deg_s, resolution, start_joints, 
     joint = np.zeros((m, BRANCHES), dtype=int)
     proved = np.ones((m, BRANCHES), dtype=bool)
     canon = canonical_start(s0.q, ctx.lower, ctx.upper, margins.joint_deg)
+    half_turn = np.broadcast_to((mv.theta > np.pi - np.radians(HALF_TURN_DEG))[:, None], status.shape)
+    _fail(status, joint, proved, idx, half_turn, CONFIGURATION, 0, True)
     out_of_limits = np.isnan(canon).any(axis=-1) & ~np.isnan(s0.q[..., 0])
     _fail(status, joint, proved, idx, out_of_limits, LIMIT, np.argmax(np.isnan(canon), axis=-1) + 1, True)
     for smp in (s0, s1):
@@ -731,6 +791,13 @@ def _decide(ctx, start, end, speed_mm_s, speed_deg_s, resolution, start_joints, 
         exact = np.maximum(np.abs(e0.qd[:, 0]), np.abs(e1.qd[:, 0]))
         with np.errstate(invalid="ignore"):
             close = np.all((m1[:, 0] <= limit) | (m1[:, 0] - exact <= resolution.speed_fraction * limit), axis=-1)
+            if ctx.slow_down:
+                # slowed down, a joint's rate only sets the time: refined until its bound is within the
+                # resolution of an exact end rate, then accepted
+                close = np.all((m1[:, 0] <= limit) | (m1[:, 0] - exact <= resolution.speed_fraction
+                                                       * np.maximum(limit, exact)), axis=-1)
+                ok = ok | ((code == SPEED) & (close | finest))
+                need = ~ok
         stuck = need & (finest | ((code == SPEED) & close))
         if stuck.any():
             why = code[stuck]
@@ -784,10 +851,10 @@ def _take(smp: _Samples, rows) -> _Samples:
 
 
 def _results(result, mv, n_samples) -> MoveResults:
-    status, joint, proved, start, change, excursion, travel, rate_ratio, followed, extra = result
+    status, joint, proved, start, change, excursion, travel, rate_ratio, followed, cruise, extra = result
     return MoveResults(status=status, joint=joint, proved=proved, start=start, change=change,
                        excursion=excursion, travel=travel, rate_ratio=rate_ratio, followed=followed,
-                       duration_s=mv.duration, samples=n_samples + extra)
+                       duration_s=mv.duration, cruise_s=cruise, samples=n_samples + extra)
 
 
 def _fail(status, joint, proved, move, failed, code, which, witnessed, slots=None):
@@ -827,6 +894,7 @@ def _limits(ctx, mv, status, joint, proved, canon, parts, s0):
     excursion = np.full((m, BRANCHES, JOINTS, 2), np.nan)
     travel = np.full((m, BRANCHES, JOINTS), np.nan)
     rate = np.full((m, BRANCHES), np.nan)
+    cruise = np.full((m, BRANCHES), np.nan)
     extra = 0
     if parts is None:
         parts = (np.zeros(0, int),) * 2 + (np.zeros(0),) * 2 + (np.zeros((0, JOINTS)),) * 6
@@ -841,6 +909,7 @@ def _limits(ctx, mv, status, joint, proved, canon, parts, s0):
     low_s = np.full((m, BRANCHES, JOINTS), np.inf)
     high_s = np.full((m, BRANCHES, JOINTS), -np.inf)
     tv = np.zeros((m, BRANCHES, JOINTS))
+    pace = np.zeros((m, BRANCHES))
     total = np.full((m, BRANCHES, JOINTS), np.nan)
     peak = np.zeros((m, BRANCHES, JOINTS))
     while len(move):
@@ -900,9 +969,11 @@ def _limits(ctx, mv, status, joint, proved, canon, parts, s0):
             exc_lo[gm, gs] = np.minimum.reduceat(lo[rows], fs, axis=0)
             exc_hi[gm, gs] = np.maximum.reduceat(hi[rows], fs, axis=0)
             low_s[gm, gs], high_s[gm, gs] = g_lo[fin], g_hi[fin]
-            tv[gm, gs] = np.add.reduceat(np.abs(step[rows]), fs, axis=0)
+            tv[gm, gs] = np.add.reduceat(_hermite_variation(u0[rows], u1[rows], d0[rows], d1[rows], h[rows]),
+                                         fs, axis=0)
             total[gm, gs] = u1[rows][ends]
             peak[gm, gs] = np.maximum.reduceat(m1[rows], fs, axis=0)
+            pace[gm, gs] = np.add.reduceat(_interval_time(ctx, mv, move[rows], h[rows, 0], m1[rows], m2[rows]), fs)
         if not active.any():
             break
         keep = active[group] & ~split
@@ -945,5 +1016,57 @@ def _limits(ctx, mv, status, joint, proved, canon, parts, s0):
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = np.max(peak / (ctx.vmax * mv.duration[:, None, None]), axis=-1)
     rate[alive] = ratio[alive]
+    cruise[alive] = pace[alive]
     start = np.where(np.isnan(canon), s0.q, canon)
-    return status, joint, proved, start, change, excursion, travel, rate, alive, extra
+    return status, joint, proved, start, change, excursion, travel, rate, alive, cruise, extra
+
+
+def _hermite_variation(u0, u1, d0, d1, h) -> np.ndarray:
+    """``(R, 6)`` the total variation on each interval of the cubic with values ``u0``, ``u1`` and slopes
+    ``d0``, ``d1`` (per unit t) at its ends (``h`` ``(R, 1)`` wide): ``|u1 - u0|`` plus what its turning
+    points inside add.
+
+    Examples
+    --------
+    >>> one = lambda *v: np.array([[float(x)] for x in v])
+    >>> float(_hermite_variation(one(0), one(0), one(4), one(-4), one(1))[0, 0])  # up 1 and back: 4 t (1 - t)
+    2.0
+    >>> float(_hermite_variation(one(0), one(3), one(3), one(3), one(1))[0, 0])  # a straight line
+    3.0
+    """
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        m0, m1 = h * d0, h * d1
+        a = 6 * (u0 - u1) + 3 * (m0 + m1)
+        b = 6 * (u1 - u0) - 4 * m0 - 2 * m1
+        c = m0
+        disc = np.sqrt(np.maximum(b * b - 4 * a * c, 0.0))
+        small = np.abs(a) < 1e-12 * (np.abs(b) + np.abs(c) + 1e-300)
+        r1 = np.where(small, -c / b, (-b - disc) / (2 * a))
+        r2 = np.where(small, np.nan, (-b + disc) / (2 * a))
+        lo, hi = np.fmin(r1, r2), np.fmax(r1, r2)
+
+        def value(x):
+            return ((2 * x**3 - 3 * x**2 + 1) * u0 + (x**3 - 2 * x**2 + x) * m0 + (-2 * x**3 + 3 * x**2) * u1
+                    + (x**3 - x**2) * m1)
+
+        inside = [np.where((x > 0) & (x < 1), x, np.nan) for x in (lo, hi)]
+        # the path 0 -> turning points (in order) -> 1, skipping those outside the interval
+        stops = [np.zeros_like(u0)] + inside + [np.ones_like(u0)]
+        total = np.zeros_like(u0)
+        last = u0
+        for x in stops[1:]:
+            here = value(x)
+            total += np.where(np.isnan(x), 0.0, np.abs(here - last))
+            last = np.where(np.isnan(x), last, here)
+        plain = np.abs(u1 - u0)
+    return np.where(np.isfinite(total), np.maximum(total, plain), plain)
+
+
+def _interval_time(ctx, mv, move, h, m1, m2) -> np.ndarray:
+    """``(R,)`` s: an upper bound of the time on each interval, the programmed pace slowed where a joint's
+    speed (``M1 / vmax`` s per unit t) or acceleration (``sqrt(M2 / amax)``) limit needs it."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        pace = np.maximum(mv.duration[move], np.max(m1 / ctx.vmax, axis=-1))
+        if ctx.amax is not None:
+            pace = np.maximum(pace, np.sqrt(np.max(m2 / ctx.amax, axis=-1)))
+    return h * pace

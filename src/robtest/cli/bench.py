@@ -237,6 +237,9 @@ def check_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=1, metavar="S", help="plan seed (default 1)")
     p.add_argument("--repeat", type=whole_number(1), default=2, metavar="R",
                    help="runs of each process, the best kept (default 2)")
+    p.add_argument("--arm", metavar="NAME",
+                   help="make the plan with this catalog OPW arm: the log has joints, check "
+                        "times the arm's motion and judges the joints")
     p.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
 
 
@@ -244,7 +247,7 @@ def bench_check(args: argparse.Namespace) -> int:
     from ..bench.check import measure, report
     from ..io import json_text, write_outputs
 
-    figures = measure(args.rows, args.seed, args.repeat)
+    figures = measure(args.rows, args.seed, args.repeat, args.arm)
     print(report(figures))
     if args.json:
         write_outputs({args.json: json_text(figures)})
@@ -295,6 +298,10 @@ def kinematics_arguments(p: argparse.ArgumentParser) -> None:
                    help="moves of the first cell checked by sampling (default 1000)")
     p.add_argument("--ik-targets", type=whole_number(1), default=100_000, metavar="K",
                    help="poses in the IK batch (default 100000)")
+    p.add_argument("--plan-points", type=whole_number(0), default=100, metavar="N",
+                   help="points of the plan with the arm (default 100; 0: no plan)")
+    p.add_argument("--plan-time-limit", type=positive_float, default=30.0, metavar="S",
+                   help="the plan's time limit, its graph included (default 30)")
     p.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
 
 
@@ -302,7 +309,31 @@ def bench_kinematics(args: argparse.Namespace) -> int:
     from ..bench.kinematics import measure, report
     from ..io import json_text, write_outputs
 
-    figures = measure(args.arm, args.points, args.seed, args.speed, args.compare, args.ik_targets)
+    figures = measure(args.arm, args.points, args.seed, args.speed, args.compare, args.ik_targets,
+                      args.plan_points, args.plan_time_limit)
+    print(report(figures))
+    if args.json:
+        write_outputs({args.json: json_text(figures)})
+    return 0
+
+
+# -- collide ----------------------------------------------------------------------------
+
+
+def collide_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--points", type=sizes, default=(100, 300), metavar="N,N,...",
+                   help="cell sizes (default 100,300)")
+    p.add_argument("--seed", type=int, default=1, metavar="S", help="cell seed (default 1)")
+    p.add_argument("--compare", type=whole_number(0), default=200, metavar="M",
+                   help="paths of the first cell checked by sampling (default 200)")
+    p.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
+
+
+def bench_collide(args: argparse.Namespace) -> int:
+    from ..bench.collide import measure, report
+    from ..io import json_text, write_outputs
+
+    figures = measure(args.points, args.seed, args.compare)
     print(report(figures))
     if args.json:
         write_outputs({args.json: json_text(figures)})
@@ -382,8 +413,12 @@ BENCHMARKS: dict[str, Benchmark] = {
     "implicit": Benchmark("refutations per second for implicit zones", implicit_arguments, bench_implicit),
     "check": Benchmark("robtest check on a 2,000,000-row log: time and memory against pandas reading it",
                        check_arguments, bench_check),
-    "kinematics": Benchmark("IK targets and certified moves per second on an arm, against a sampled check",
+    "kinematics": Benchmark("IK targets and certified moves per second on an arm, against a sampled check; "
+                            "the configuration graph and a plan with the arm",
                             kinematics_arguments, bench_kinematics),
+    "collide": Benchmark("the arm's links and mesh zones: node arcs decided per second at 100 and 300 points "
+                         "on a cell of 10 zones and 2 meshes, against a sampled check",
+                         collide_arguments, bench_collide),
     "campaign": Benchmark("a campaign on 2 workers against the serial loop; a 10,000-point graph in row ranges",
                           campaign_arguments, bench_campaign),
     "picture": Benchmark("the plan picture, graph picture and HTML report at 14, 300 and 1,000 points, "

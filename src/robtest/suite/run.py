@@ -23,7 +23,7 @@ import numpy as np
 
 from ..errors import PathError, SceneError, SolverError
 from ..graph.model import Graph
-from ..plan import Plan, Waypoint, check_request, path_cost
+from ..plan import Plan, _recheck_joints, _waypoints_of, check_request, path_cost
 from ..scene.model import Scene, SearchSpec, SuiteSpec
 from ..solve import SearchOptions
 from ..solve.lpbound import simple_bound
@@ -272,13 +272,10 @@ def _trajectory_plan(scene: Scene, graph: Graph, path, index: int, bound: float,
     status = "optimal" if bound - cost <= cost_tolerance(len(nodes) - 1) else "feasible"
     points = [graph.group(i) for i in nodes]
     names = graph.point_names
-    waypoints = []
-    for node, p in zip(nodes, points):
-        point = scene.points[p]
-        joints = None if graph.joints is None else tuple(float(v) for v in graph.joints[node])
-        config = None if graph.configs is None else tuple(int(v) for v in graph.configs[node])
-        waypoints.append(Waypoint(point.name, tuple(float(v) for v in point.at), point.orientation,
-                                  joints, config))
+    # the waypoints and the arm's re-check of the joint path are plan's own
+    waypoints = _waypoints_of(scene, graph, nodes, points)
+    if scene.arm is not None and waypoints:
+        _recheck_joints(scene, waypoints)
     return Plan(
         scene=scene.name,
         status=status,
@@ -297,6 +294,7 @@ def _trajectory_plan(scene: Scene, graph: Graph, path, index: int, bound: float,
         solve_s=solve_s,
         total_s=total_s,
         arm=None if scene.arm is None else scene.arm.arm.name,
+        arm_setup=scene.arm,
     )
 
 
