@@ -98,7 +98,24 @@ def best_count(cost: np.ndarray, kind: str = "moves", threshold: float = 0.0, st
     if need == 0:
         return 0
     for r in range(1, most + 1):
-        for combo in itertools.combinations(kept, r):
-            if len(frozenset().union(*combo)) >= need:
-                return r
+        if _covers(kept, need, r):
+            return r
     return None
+
+
+def _covers(sets: list, need: int, r: int) -> bool:
+    """Whether some ``r`` of ``sets`` cover at least ``need`` items together: every combination
+    tried in order, skipping those whose best possible additions cannot reach ``need``."""
+
+    def search(first: int, union: frozenset, left: int) -> bool:
+        if len(union) >= need:
+            return True
+        if left == 0:
+            return False
+        gains = [len(s - union) for s in sets[first:]]
+        if not gains or len(union) + sum(sorted(gains, reverse=True)[:left]) < need:
+            return False
+        return any(search(i + 1, union | sets[i], left - 1)
+                   for i in range(first, len(sets)) if gains[i - first] > 0)
+
+    return search(0, frozenset(), r)

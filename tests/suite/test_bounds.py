@@ -56,8 +56,13 @@ def test_k_times_the_best_cost_bounds_the_weight_of_moves(seed):
             assert best_suite(graph.cost, k, kind, 0.0, start, end, groups=graph.groups)[0] <= bound.weight + 1e-9
 
 
-@pytest.mark.parametrize("kind", ("moves", "directed-moves", "points"))
-@pytest.mark.parametrize("seed", range(8))
+_COUNT_CASES = [pytest.param(kind, seed, marks=pytest.mark.slow) if (kind, seed) in (("directed-moves", 0),
+                                                                                  ("directed-moves", 4))
+                else (kind, seed)  # the brute-force count of those two takes seconds
+                for kind in ("moves", "directed-moves", "points") for seed in range(8)]
+
+
+@pytest.mark.parametrize("kind, seed", _COUNT_CASES)
 def test_the_count_lower_bound_is_at_most_the_fewest_trajectories(kind, seed):
     graph, start, end = _case(seed)
     problem = search_problem(graph, SearchOptions(start=start, end=end))
