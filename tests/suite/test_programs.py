@@ -37,7 +37,8 @@ def _code(text: str) -> list[str]:
 
 
 def _moves(text: str) -> list[str]:
-    return re.findall(r"^\s*MoveL (\w+),", text, flags=re.MULTILINE)
+    """The targets of the module's motion statements (the way to the start, then each move)."""
+    return re.findall(r"^\s*Move[LJ] (\w+),", text, flags=re.MULTILINE)
 
 
 def test_the_files_are_the_names_announced(outputs):
@@ -60,7 +61,7 @@ def test_each_rapid_module_is_the_emitters_moves_made_callable(outputs):
         assert code[0] == f"MODULE {MODULE}_{k}" and code[-1] == "ENDMODULE"
         assert "PROC main()" not in code and code.count(f"PROC robtest_suite_{k}()") == 1
         assert "Stop;" not in code and "EXIT;" not in code
-        assert _moves(text) == _moves(alone) and len(_moves(text)) == len(plan.path)
+        assert _moves(text) == _moves(alone) == list(plan.path)
         # module-level data is LOCAL: the modules name the same points and load together
         proc = code.index(f"PROC robtest_suite_{k}()")
         data = [line for line in code[1:proc] if re.match(r"(LOCAL\s+)?(CONST|PERS|VAR)\s", line)]
@@ -70,7 +71,7 @@ def test_each_rapid_module_is_the_emitters_moves_made_callable(outputs):
         # the stand-alone trajectory's statements are kept, in order, but for its end
         kept = [line for line in _code(alone) if line not in ("Stop;", "EXIT;", "PROC main()")]
         assert [line.removeprefix("LOCAL ") for line in code if line != f"PROC robtest_suite_{k}()"] == \
-               [line for line in kept]
+               [line.removeprefix("LOCAL ") for line in kept]
 
 
 def test_the_runner_calls_each_trajectory_once_in_order(outputs):

@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..emit import EMITTERS
+from ..emit import DEFAULT_TARGETS, EMITTERS, default_targets
 from ..scene.suite import COVER_KINDS, MAX_TRAJECTORIES
 from .args import non_negative_float, positive_float, whole_number
 from .plan import SUMMARY_PATH_POINTS, targets
@@ -78,8 +78,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("-o", "--output-dir", metavar="DIR",
                    help="write the suite file, each trajectory's result file and programs, and "
                         "the graph file into DIR")
-    p.add_argument("--target", type=targets, default=tuple(EMITTERS), metavar="LIST",
-                   help=f"programs to write with -o, comma-separated (default {','.join(EMITTERS)})")
+    p.add_argument("--target", type=targets, metavar="LIST",
+                   help=f"programs to write with -o, comma-separated: {', '.join(EMITTERS)} "
+                        f"(default: the arm's vendor's language; {','.join(DEFAULT_TARGETS)} without an arm)")
     p.add_argument("--force", action="store_true",
                    help="with -o: replace files in DIR that robtest did not write")
     p.add_argument("--time-limit", type=positive_float, metavar="S",
@@ -110,10 +111,11 @@ def run(args: argparse.Namespace) -> int:
     spec = suite_spec_with(scene.suite, trajectories=args.trajectories,
                            until_covered=args.until_covered, cover=args.cover, near_mm=args.near,
                            min_quality=args.min_quality, time_limit_s=args.time_limit)
-    check_suite_request(scene, spec, search, args.target if args.output_dir else ())
+    chosen = args.target or default_targets(scene.arm)
+    check_suite_request(scene, spec, search, chosen if args.output_dir else ())
     if args.output_dir:
         count = None if spec.until_covered is not None else (spec.trajectories or 3)
-        check_output_dir(args.output_dir, suite_output_names(scene.program.module, count, args.target),
+        check_output_dir(args.output_dir, suite_output_names(scene.program.module, count, chosen),
                          args.force)
     line = ProgressLine(enabled=not args.quiet)
     try:
@@ -125,7 +127,7 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         files[args.json] = json_text(suite.to_dict(deterministic=args.deterministic))
     if args.output_dir:
-        outputs = suite_outputs(suite, graph, scene.program.module, args.target, args.deterministic)
+        outputs = suite_outputs(suite, graph, scene.program.module, chosen, args.deterministic)
         files.update(output_dir_files(args.output_dir, outputs, force=args.force))
     written = write_outputs(files)
     if not args.quiet:

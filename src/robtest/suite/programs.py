@@ -25,7 +25,7 @@ from __future__ import annotations
 import re
 
 from .. import __version__
-from ..emit import EMITTERS, SUFFIXES, get_emitter
+from ..emit import DEFAULT_TARGETS, SUFFIXES, get_emitter, program_file_names
 from ..emit.options import GRAPH_NAME
 from ..errors import EmitError
 from ..graph.model import Graph
@@ -149,14 +149,12 @@ def _quoted(text: str) -> str:
 
 
 def _program_files(target: str, module: str, program) -> dict[str, str]:
-    """File name -> text of one emitted program (one text, or one per suffix)."""
-    suffixes = SUFFIXES[target]
-    if isinstance(suffixes, str):
-        return {f"{module}{suffixes}": program}
-    return {f"{module}{suffix}": text for suffix, text in zip(suffixes, program)}
+    """File name -> text of one emitted program (one text, or one per file of the target)."""
+    texts = (program,) if isinstance(program, str) else tuple(program)
+    return dict(zip(program_file_names(module, [target]), texts, strict=True))
 
 
-def suite_outputs(suite: Suite, graph: Graph, module: str, targets=tuple(EMITTERS),
+def suite_outputs(suite: Suite, graph: Graph, module: str, targets=DEFAULT_TARGETS,
                   deterministic: bool = False) -> dict:
     """The files of one suite, by file name (see the module's contract); ``module`` is the
     scene's ``program.module`` (the runner is ``<module>_suite``).
@@ -183,7 +181,7 @@ def suite_outputs(suite: Suite, graph: Graph, module: str, targets=tuple(EMITTER
     return files
 
 
-def suite_output_names(module: str, count: int | None, targets=tuple(EMITTERS)) -> list[str]:
+def suite_output_names(module: str, count: int | None, targets=DEFAULT_TARGETS) -> list[str]:
     """The file names :func:`suite_outputs` writes for ``count`` trajectories (None: not known
     before the search, only the fixed names)."""
     from .run import trajectory_module
@@ -191,10 +189,7 @@ def suite_output_names(module: str, count: int | None, targets=tuple(EMITTERS)) 
     names = [SUITE_NAME, GRAPH_NAME]
     for k in range(1, (count or 0) + 1):
         names.append(trajectory_file(k))
-        for target in targets:
-            suffixes = SUFFIXES[target]
-            for suffix in (suffixes,) if isinstance(suffixes, str) else suffixes:
-                names.append(f"{trajectory_module(module, k)}{suffix}")
+        names += program_file_names(trajectory_module(module, k), targets)
     if count and "rapid" in targets:
         names.append(f"{runner_module(module)}{SUFFIXES['rapid']}")
     return names
