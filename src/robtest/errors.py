@@ -42,6 +42,7 @@ __all__ = [
     "GraphFileError",
     "MotionError",
     "MeshError",
+    "SuiteError",
 ]
 
 
@@ -211,3 +212,8 @@ class MeshError(RobtestError):
     def __init__(self, message: str, line: int | None = None):
         self.line = line
         super().__init__(message)
+
+
+class SuiteError(RobtestError):
+    """A test suite cannot be built or checked as asked: a coverage the scene cannot give (zones
+    asked for and none near any move), or logs that do not match a suite's trajectories."""

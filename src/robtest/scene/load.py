@@ -33,6 +33,7 @@ from .model import Scene, Zone
 from .program import VMAX
 from .points import PointEntry, parse_points, unique_points
 from .sections import parse_check, parse_program, parse_search
+from .suite import parse_suite
 from .yamlsource import parse_document
 
 __all__ = ["load_scene", "scene_from_dict", "FORMAT_VERSION", "RESERVED_ZONE_NAMES"]
@@ -44,7 +45,7 @@ FORMAT_VERSION = 1
 RESERVED_ZONE_NAMES = ("workspace", "cost")
 
 _REQUIRED = ("robtest", "workspace", "points")
-_OPTIONAL = ("name", "zones", "clearance", "cost", "search", "program", "check") + ARM_KEYS + (ARM_LINKS_KEY,)
+_OPTIONAL = ("name", "zones", "clearance", "cost", "search", "program", "check", "suite") + ARM_KEYS + (ARM_LINKS_KEY,)
 
 
 def load_scene(path: str | Path, *, limits: ReadLimits | None = None) -> Scene:
@@ -159,6 +160,7 @@ def _build(
     search = parse_search(root.at("search"), names)
     program = parse_program(root.at("program"), names=names)
     check = parse_check(root.at("check"))
+    suite = parse_suite(root.at("suite"))
     arm = parse_arm(root)
     _check_arm_needs(root, arm, arm_cost, program)
     arm_links = parse_arm_links(root, arm is not None, tuple(z.name for z in zones if z is not None))
@@ -175,6 +177,7 @@ def _build(
         search=search,
         program=program,
         check=check,
+        suite=suite,
         source=source,
         lines=problems.lines,
         arm=arm,
