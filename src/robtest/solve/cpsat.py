@@ -41,6 +41,7 @@ the limit. ``options.stop`` ends every phase early
 from __future__ import annotations
 
 import math
+import random
 import time
 from dataclasses import dataclass, replace
 
@@ -49,7 +50,9 @@ from ortools.sat.python import cp_model
 
 from ..graph.model import Graph
 from ..tolerances import COST_SCALE
-from .heuristic import heuristic_path
+from .heuristic import PathImprover, heuristic_path
+from .improve import NEIGHBOURS, neighbour_lists
+from .lns import Neighbourhoods, relink
 from .lpbound import LpBound, lp_bound, simple_bound
 from .model import DETERMINISTIC_GRACE, Progress, SearchOptions, Solution
 from .problem import Problem, search_problem
@@ -83,6 +86,26 @@ _LP_SHARE = 0.45
 
 #: LP solves at most (a deterministic budget).
 _LP_ROUNDS = 40
+
+#: Shares of the time limit of one turn of the final iterated local search
+#: and of the CP-SAT neighbourhood searches that follow it.
+_ILS_SLICE = 0.01
+_LNS_SLICE = 0.1
+
+#: Nodes set free in a neighbourhood at first, at least and at most, and
+#: CP-SAT's time limit (s) for one neighbourhood.
+_LNS_SIZE = 40
+_LNS_MIN_SIZE = 8
+_LNS_MAX_SIZE = 200
+_LNS_STEP_S = 2.0
+
+#: Work (s) counted for building one neighbourhood's model (deterministic mode).
+_LNS_BUILD_S = 0.02
+
+#: Largest problem (nodes) whose reduced models CP-SAT searches whole; past
+#: it CP-SAT only searches neighbourhoods of the incumbent (at 1,000 points
+#: 16 s of staged models improved nothing where neighbourhoods gained 0.05%).
+_STAGED_UP_TO = 600
 
 #: Arcs per point in the first CP-SAT stage after the LP.
 _CORE_ARCS_PER_POINT = 5
@@ -178,13 +201,14 @@ def solve_cpsat(graph: Graph, options: SearchOptions, tuning: CpsatTuning = OURS
     >>> s.status, round(s.cost, 6)
     ('optimal', 7.0)
     """
+    t0 = time.perf_counter()  # the time contract counts from here
     problem = search_problem(graph, options)
     parts = _relevant_components(problem) if tuning.components else []
     if len(parts) > 1:
-        return _ByComponent(problem, parts, options, tuning).run()
+        return _ByComponent(problem, parts, options, tuning, t0).run()
     if len(parts) == 1 and parts[0].size < problem.m:
-        return _mapped(_Search(problem.restrict(parts[0]), options, tuning).run(), parts[0])
-    return _Search(problem, options, tuning).run()
+        return _mapped(_Search(problem.restrict(parts[0]), options, tuning, t0=t0).run(), parts[0])
+    return _Search(problem, options, tuning, t0=t0).run()
 
 
 def _relevant_components(problem: Problem) -> list[np.ndarray]:
@@ -214,8 +238,8 @@ class _ByComponent:
     """
 
     def __init__(self, problem: Problem, parts: list[np.ndarray], options: SearchOptions,
-                 tuning: CpsatTuning):
-        self.t0 = time.perf_counter()
+                 tuning: CpsatTuning, t0: float | None = None):
+        self.t0 = time.perf_counter() if t0 is None else t0
         self.problem, self.options, self.tuning = problem, options, tuning
         subs = [problem.restrict(idx) for idx in parts]
         bounds = [simple_bound(sub) for sub in subs]
@@ -342,8 +366,8 @@ class _Search:
     """
 
     def __init__(self, problem: Problem, options: SearchOptions, tuning: CpsatTuning,
-                 lp: LpBound | None = None):
-        self.t0 = time.perf_counter()
+                 lp: LpBound | None = None, t0: float | None = None):
+        self.t0 = time.perf_counter() if t0 is None else t0
         self.lp = lp  # the LP of an earlier search of the same problem, if any
         self.limit = options.time_limit_s
         self.deterministic = options.deterministic
@@ -362,6 +386,11 @@ class _Search:
         self.stats: dict = {"points": n, "arcs": int(problem.arcs.sum())}
         self.used_units = 0.0  # CP-SAT deterministic time spent so far
         self.interrupted = False
+        self.improver: PathImprover | None = None
+        self.lns_size = 0
+        self.picker = None
+        self._allowed = None
+        self._candidates = None
         # Every path better than the best known one has its reverse in the
         # reduced arc sets too (same cost, same reduced-cost argument), so
         # half of the orientations can go.
@@ -472,6 +501,129 @@ class _Search:
         key = "heuristic_s" if guide is None else "guided_s"
         self.stats[key] = round(time.perf_counter() - t, 6)
 
+    def polish(self) -> None:
+        """Improve the incumbent until the time limit (a work budget when
+        deterministic), the proof of its optimality or a stop.
+
+        Turns alternate an iterated local search (:data:`_ILS_SLICE` of the
+        limit) and CP-SAT large neighbourhood searches (:mod:`robtest.solve.lns`:
+        a set of nodes set free, the rest of the path kept in chains, the
+        best relinking over the arcs the LP leaves to a better path) for
+        :data:`_LNS_SLICE` of the limit; each better trajectory is reported
+        as it comes.
+        """
+        if not self.best_path or not self.tuning.hint:
+            return
+        t = time.perf_counter()
+        if self.improver is None:
+            self.improver = PathImprover(self.problem)
+        rate = _STEP_POINTS_PER_S / max(self.problem.m, 1)
+        rng = random.Random(self.options.seed)
+        turn = 0
+        while not self.proved() and not self.stopped():
+            room = min(self.left(), self.wall_left()) - _MARGIN_S
+            if room <= _MARGIN_S:
+                break
+            share = min(room, max(_ILS_SLICE * self.limit, _MARGIN_S))
+            counts: dict = {}
+            if self.deterministic:
+                budget = {"max_steps": max(int(rate * share), 1), "deadline": self.deadline - _MARGIN_S}
+            else:
+                budget = {"deadline": time.perf_counter() + share}
+            path = self.improver.improve(self.best_path, stop=self.options.stop,
+                                         seed=self.options.seed + turn, counts=counts, **budget)
+            if self.deterministic:
+                self.work_s += max(counts.get("steps", 0), 1) / rate
+            self.offer(path)
+            self.neighbourhoods(min(self.now() + _LNS_SLICE * self.limit, self.limit), rng)
+            turn += 1
+        self.stats["polish_s"] = round(self.stats.get("polish_s", 0.0) + time.perf_counter() - t, 6)
+        self.stats["polish_turns"] = self.stats.get("polish_turns", 0) + turn
+
+    def neighbourhoods(self, until: float, rng: random.Random) -> None:
+        """CP-SAT large neighbourhood searches on the incumbent until ``until``
+        (seconds on the deciding clock); the neighbourhood grows while CP-SAT
+        proves its optimum fast and shrinks when it cannot."""
+        problem = self.problem
+        n = problem.m
+        size = self.lns_size or min(_LNS_SIZE, n)
+        steps = found = 0
+        while not self.proved() and not self.stopped():
+            room = min(until - self.now(), self.wall_left() - _MARGIN_S)
+            if room <= 2 * _MARGIN_S:
+                break
+            home = self.best_path[0] if problem.closed else None
+            w, lists = self.improver.weights(home)
+            if self.picker is None or self.picker[0] != home:
+                self.picker = (home, Neighbourhoods(w, lists, rng))
+            inner = self.best_path[1:-1] if problem.closed else self.best_path
+            tour = np.array([n, *inner, n], dtype=np.int64)
+            free = self.picker[1].pick(tour, size)
+            placed = set(problem.groups[list(inner)].tolist())
+            extra = {u for v in free for u in lists[0][v][:5] + lists[1][v][:5]
+                     if u < n and int(problem.groups[u]) not in placed}
+            seconds = min(room - _MARGIN_S, _LNS_STEP_S)
+            stats: dict = {}
+            units = seconds * DETERMINISTIC_UNITS_PER_S if self.deterministic else None
+            better = relink(w, tour, free, self.allowed_arcs(home, w, lists), self.improver.groups,
+                            seconds if not self.deterministic else max(self.wall_left() - _MARGIN_S, 0.01),
+                            seed=self.options.seed + steps, deterministic_units=units,
+                            stop=self.options.stop, stats=stats, extra=sorted(extra))
+            steps += 1
+            self.used_units += stats.get("units", 0.0)
+            if self.deterministic:
+                self.work_s += stats.get("units", 0.0) / DETERMINISTIC_UNITS_PER_S + _LNS_BUILD_S
+            if better is not None:
+                found += 1
+                body = tuple(int(v) for v in better[1:-1])
+                self.offer((home, *body, home) if problem.closed else body)
+            elif stats.get("status") == "OPTIMAL":
+                size = min(int(size * 1.1) + 1, _LNS_MAX_SIZE, n)
+            else:
+                size = max(int(size * 0.8), _LNS_MIN_SIZE)
+        self.lns_size = size
+        self.stats["lns_steps"] = self.stats.get("lns_steps", 0) + steps
+        self.stats["lns_found"] = self.stats.get("lns_found", 0) + found
+        self.stats["lns_size"] = size
+
+    def allowed_arcs(self, home: int | None, w: np.ndarray, lists) -> np.ndarray:
+        """``(m + 1, m + 1) bool``: the arcs a neighbourhood's model may use:
+        those of the neighbour lists (best values, and best reduced costs
+        with an LP) that a path better than the incumbent may use by the LP's
+        reduced costs, and every arc of the depot (or of the loop's home)."""
+        key = (self.best_cost, home)
+        if self._allowed is not None and self._allowed[0] == key:
+            return self._allowed[1]
+        n = self.problem.m
+        if self._candidates is None or self._candidates[0] != home:
+            cand = np.zeros((n + 1, n + 1), dtype=bool)
+            sources = [lists]
+            lp = self.lp
+            if lp is not None and lp.solved:
+                score = np.full((n + 1, n + 1), 0.0)
+                score[:n, :n] = np.where(np.isfinite(lp.reduced), lp.reduced, -np.inf)
+                if home is not None:
+                    score[n, :n], score[:n, n] = score[home, :n], score[:n, home]
+                sources.append(neighbour_lists(w, NEIGHBOURS, score))
+                del score
+            for succ, pred in sources:
+                for i, row in enumerate(succ):
+                    cand[i, row] = True
+                for i, row in enumerate(pred):
+                    cand[row, i] = True
+            cand[n, :] = cand[:, n] = True
+            self._candidates = (home, cand)
+        allowed = self._candidates[1].copy()
+        lp = self.lp
+        if lp is not None and lp.solved:
+            useful = lp.useful_arcs(max(self.best_cost, self.options.min_cost))
+            if home is not None:
+                allowed[n, :n] &= useful[home]
+                allowed[:n, n] &= useful[:, home]
+            allowed[:n, :n] &= useful
+        self._allowed = (key, allowed)
+        return allowed
+
     def proved(self) -> bool:
         return bool(self.best_path) and self.upper - self.best_cost <= self.tolerance()
 
@@ -515,7 +667,13 @@ class _Search:
             return self.answer_with_incumbent(self.upper)
         if not lp.solved:
             status, bound = self.cpsat_stage(self.arcs, self.limit, 1.0, reduced=False)
+            if status is None:
+                self.polish()
             return self.conclude(status, bound)
+        if self.problem.m > _STAGED_UP_TO:
+            self.stats["mode"] = "neighbourhoods"  # too large for whole models
+            self.polish()
+            return self.answer_with_incumbent(self.upper)
         delta = max(
             _core_delta(lp.reduced, _CORE_ARCS_PER_POINT * self.problem.m),
             (self.upper - max(self.best_cost, opts.min_cost)) * _FIRST_DEPTH_SHARE,
@@ -535,10 +693,13 @@ class _Search:
             self.stats["cpsat_arcs"] = int(keep.sum())
             if final:
                 status, bound = self.cpsat_stage(keep, self.limit, 1.0)
+                if status is None:
+                    self.polish()
                 return self.conclude(status, bound)
             until = self.now() + _STAGE_SHARE * max(self.left(), 0.0)
             status, bound = self.cpsat_stage(keep, until, _STAGE_SHARE)
             if status is None or self.stopped():
+                self.polish()  # no time for a larger model: the path gets the rest
                 return self.answer_with_incumbent(self.upper)
             if status == cp_model.OPTIMAL and self.best_cost >= self.upper - delta:
                 self.stats["proved_by"] = "lp+cpsat"

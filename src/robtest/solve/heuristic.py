@@ -32,9 +32,10 @@ import numpy as np
 from ..tolerances import MIN_GAIN
 from .problem import Problem
 from .stopping import requested
+from .improve import iterated_local_search, neighbour_lists, or_opt
 from .unionfind import DisjointSets
 
-__all__ = ["heuristic_path"]
+__all__ = ["heuristic_path", "PathImprover"]
 
 
 #: Length of the neighbour lists of 2-opt and or-opt.
@@ -115,22 +116,17 @@ def _closed_loop(problem: Problem, deadline, guide, max_steps, stop, counts) -> 
     """The best loop found through each node of the start, in turn."""
     n = problem.m
     groups = np.append(problem.groups, problem.n_points)
-    w = np.full((n + 1, n + 1), -np.inf)
-    w[:n, :n] = np.where(problem.arcs, problem.cost, -np.inf)
     homes = np.flatnonzero(problem.start_nodes)
-    w[homes, :] = -np.inf  # the start's nodes are only ever the depot
-    w[:, homes] = -np.inf
-    out = np.where(problem.arcs[homes], problem.cost[homes], -np.inf)  # (h, n)
-    back = np.where(problem.arcs[:, homes].T, problem.cost[:, homes].T, -np.inf)
-    out[:, homes] = back[:, homes] = -np.inf
-    two = np.max(out + back, axis=1)  # best loop of two moves through each home
+    loops = [_loop_weights(problem, int(h)) for h in homes]
+    two = np.array([np.max(lw[n, :n] + lw[:n, n]) for lw in loops])  # best two-move loop
     seeds = {}
-    for k in range(homes.size):
+    for k, lw in enumerate(loops):
         if np.isfinite(two[k]):
-            seeds[k] = [n, int(np.argmax(out[k] + back[k])), n]
+            seeds[k] = [n, int(np.argmax(lw[n, :n] + lw[:n, n])), n]
             continue
         # no loop of two moves: the fewest moves out and back, if any
-        hops = _fewest_hops(np.isfinite(w[:n, :n]), np.flatnonzero(np.isfinite(out[k])), np.isfinite(back[k]))
+        hops = _fewest_hops(np.isfinite(lw[:n, :n]), np.flatnonzero(np.isfinite(lw[n, :n])),
+                            np.isfinite(lw[:n, n]))
         if hops is not None and np.unique(groups[hops]).size == len(hops):
             seeds[k] = [n, *hops, n]
     order = sorted(seeds, key=lambda k: (-two[k], k))
@@ -138,7 +134,7 @@ def _closed_loop(problem: Problem, deadline, guide, max_steps, stop, counts) -> 
     for turn, k in enumerate(order):
         if best and requested(stop):
             break
-        w[n, :n], w[:n, n] = out[k], back[k]
+        w = loops[k]
         seed = seeds[k]
         chain = None if guide is None else _fragments(w, groups, guide, seed, problem.symmetric)
         steps = None if max_steps is None else max(max_steps // len(order), 1)
@@ -152,6 +148,96 @@ def _closed_loop(problem: Problem, deadline, guide, max_steps, stop, counts) -> 
             home = int(homes[k])
             best, best_cost = (home, *(int(v) for v in tour[1:-1]), home), value
     return best
+
+
+def _loop_weights(problem: Problem, home: int) -> np.ndarray:
+    """``(m + 1, m + 1) float``: the weights of loops through node ``home``, the
+    depot standing for it (its arcs out and back); the start's nodes are
+    kept out of the rest."""
+    n = problem.m
+    w = np.full((n + 1, n + 1), -np.inf)
+    w[:n, :n] = np.where(problem.arcs, problem.cost, -np.inf)
+    homes = np.flatnonzero(problem.start_nodes)
+    w[n, :n] = np.where(problem.arcs[home], problem.cost[home], -np.inf)
+    w[:n, n] = np.where(problem.arcs[:, home], problem.cost[:, home], -np.inf)
+    w[homes, :] = -np.inf
+    w[:, homes] = -np.inf
+    w[n, homes] = w[homes, n] = -np.inf
+    return w
+
+
+class PathImprover:
+    """Improves trajectories of one problem: iterated or-opt local search
+    (:func:`robtest.solve.improve.iterated_local_search`) and the whole-tour
+    moves of the heuristic, with the weights and neighbour lists built once.
+
+    Examples
+    --------
+    >>> from robtest.graph.model import Graph
+    >>> from robtest.solve.problem import search_problem
+    >>> from robtest.solve.model import SearchOptions
+    >>> c = np.array([[np.nan, 1.0, 5.0], [1.0, np.nan, 2.0], [5.0, 2.0, np.nan]])
+    >>> g = Graph(("a", "b", "c"), np.zeros((3, 3)), c, np.where(np.isnan(c), 0, -1), ("cost",))
+    >>> PathImprover(search_problem(g, SearchOptions())).improve((0, 1, 2), max_steps=100)
+    (0, 2, 1)
+    """
+
+    def __init__(self, problem: Problem):
+        self.problem = problem
+        self.groups = np.append(problem.groups, problem.n_points)
+        self._open = None
+        self._loops: dict = {}
+
+    def weights(self, home: int | None = None):
+        """``(w, (succ, pred))``: the weights of :meth:`Problem.weights` (open
+        paths) or of loops through node ``home``, and their neighbour lists."""
+        if home is None:
+            if self._open is None:
+                w = self.problem.weights()
+                self._open = (w, neighbour_lists(w))
+            return self._open
+        if home not in self._loops:
+            w = _loop_weights(self.problem, home)
+            self._loops = {home: (w, neighbour_lists(w))}  # one loop's weights at a time
+        return self._loops[home]
+
+    def improve(self, path, deadline: float | None = None, max_steps: int | None = None,
+                stop=None, seed: int = 0, counts: dict | None = None) -> tuple[int, ...]:
+        """A trajectory of the same points, at least as costly as ``path``.
+
+        Parameters
+        ----------
+        path : sequence of int
+            A loop-free trajectory of the problem (a closed loop's first node
+            again at its end).
+        deadline, max_steps, stop
+            As for :func:`heuristic_path`; kicks go on until one of them ends
+            the search.
+        seed : int
+            Seeds the kicks' random places.
+        counts : dict, optional
+            Receives ``"steps"`` (as :func:`heuristic_path`).
+
+        Returns
+        -------
+        tuple of int
+        """
+        problem = self.problem
+        path = tuple(int(v) for v in path)
+        if len(path) < 2:
+            return path
+        n = problem.m
+        home = path[0] if problem.closed else None
+        inner = path[1:-1] if problem.closed else path
+        w, lists = self.weights(home)
+        tour = np.array([n, *inner, n], dtype=np.int64)
+        before = _tour_cost(w, tour)
+        tour = _local_search(w, self.groups, tour, deadline, max_steps, problem.grouped, stop, counts,
+                             kicks=True, seed=seed, lists=lists)
+        if not _tour_cost(w, tour) > before:
+            return path
+        body = tuple(int(v) for v in tour[1:-1])
+        return (home, *body, home) if problem.closed else body
 
 
 def _seed_path(w: np.ndarray, groups: np.ndarray, problem: Problem) -> list[int] | None:
@@ -428,20 +514,30 @@ def _local_search(
     grouped: bool = False,
     stop=None,
     counts: dict | None = None,
+    kicks: bool = False,
+    seed: int = 0,
+    lists=None,
 ) -> np.ndarray:
-    """Apply improving moves of each kind until none improves.
+    """Or-opt (:mod:`robtest.solve.improve`), then the whole-tour moves,
+    in turn until neither improves.
 
-    2-opt and or-opt only try moves that create at least one arc among the
-    ``_NEIGHBOURS`` most valuable arcs out of / into a node (the usual
-    neighbour lists of TSP local search), so one round costs O(n k), not
-    O(n^2); with fewer nodes than that every move is tried. With
-    ``grouped`` (points of several nodes) a fifth move switches placed
-    points to other nodes of theirs.
+    The whole-tour moves are numpy evaluations of every candidate at once:
+    2-opt with asymmetric costs (prefix sums price a reversed stretch),
+    or-opt, point insertion and removal and, with ``grouped`` (points of
+    several nodes), switching placed points to other nodes of theirs; they
+    only try moves that create at least one arc among the ``_NEIGHBOURS``
+    most valuable arcs out of / into a node (the usual neighbour lists of
+    TSP local search), so one round costs O(n k), not O(n^2). With
+    ``kicks`` the or-opt phase is an iterated local search (kicks and
+    repairs until the deadline or the budget). A step is one whole-tour
+    move, or ``n`` or-opt evaluations (about the same work).
     """
     k = min(_NEIGHBOURS, w.shape[0] - 1)
+    n_nodes = w.shape[0]
     # The k best successors / predecessors of every node (in no order).
     succ = np.argpartition(-w, k - 1, axis=1)[:, :k]
     pred = np.argpartition(-w, k - 1, axis=0)[:k, :].T
+    lists = lists or neighbour_lists(w)
     moves = (
         lambda w_, t_: _add_point(w_, groups, t_),
         lambda w_, t_: _two_opt(w_, t_, succ),
@@ -451,22 +547,30 @@ def _local_search(
     if grouped:
         siblings = _Siblings(groups)
         moves += (lambda w_, t_: _switch_nodes(w_, t_, siblings),)
-    idle = 0
     step = 0
-    while idle < len(moves):
-        if deadline is not None and time.perf_counter() > deadline:
+
+    def out_of_budget() -> bool:
+        return ((deadline is not None and time.perf_counter() > deadline)
+                or (max_steps is not None and step >= max_steps) or requested(stop))
+
+    while not out_of_budget():
+        spent: dict = {}
+        evals = None if max_steps is None else (max_steps - step) * n_nodes
+        search = iterated_local_search if kicks else or_opt
+        extra = {"seed": seed + step} if kicks else {}
+        tour = search(w, tour, lists, deadline, evals, stop, counts=spent, **extra)
+        step += max(spent.get("evals", 0) // n_nodes, 1)
+        idle = 0
+        improved = False
+        while idle < len(moves) and not out_of_budget():
+            better = moves[step % len(moves)](w, tour)
+            if better is None:
+                idle += 1
+            else:
+                tour, idle, improved = better, 0, True
+            step += 1
+        if not improved:
             break
-        if max_steps is not None and step >= max_steps:
-            break
-        if requested(stop):
-            break
-        improved = moves[step % len(moves)](w, tour)
-        if improved is None:
-            idle += 1
-        else:
-            tour = improved
-            idle = 0
-        step += 1
     if counts is not None:
         counts["steps"] = counts.get("steps", 0) + step
     return tour
