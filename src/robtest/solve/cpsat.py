@@ -82,6 +82,9 @@ LP_WORK_PER_S = 6e7
 
 #: Shares of the time limit after which the heuristic and the LP stop.
 _HEURISTIC_SHARE = 0.15
+#: ... the first heuristic's on problems past _STAGED_UP_TO nodes, where the
+#: LP-guided path and the neighbourhood searches do better with the time:
+_LARGE_FIRST_SHARE = 0.05
 _LP_SHARE = 0.45
 
 #: LP solves at most (a deterministic budget).
@@ -388,6 +391,7 @@ class _Search:
         self.interrupted = False
         self.improver: PathImprover | None = None
         self.lns_size = 0
+        self.lns_overhead = 0.0  # seconds a neighbourhood takes beside CP-SAT's solve
         self.picker = None
         self._allowed = None
         self._candidates = None
@@ -487,7 +491,8 @@ class _Search:
         """A heuristic path as the incumbent: :data:`_HEURISTIC_SHARE` of the time
         limit from now (a step budget when deterministic), never past the limit."""
         t = time.perf_counter()
-        share = max(min(_HEURISTIC_SHARE * self.limit, self.left()), 0.0)
+        first_share = _HEURISTIC_SHARE if guide is not None or self.problem.m <= _STAGED_UP_TO else _LARGE_FIRST_SHARE
+        share = max(min(first_share * self.limit, self.left()), 0.0)
         budget = {"stop": self.options.stop}
         if self.deterministic:
             rate = _STEP_POINTS_PER_S / max(self.problem.m, 1)
@@ -549,9 +554,11 @@ class _Search:
         size = self.lns_size or min(_LNS_SIZE, n)
         steps = found = 0
         while not self.proved() and not self.stopped():
-            room = min(until - self.now(), self.wall_left() - _MARGIN_S)
+            # (the model's building and reading take time beside CP-SAT's own)
+            room = min(until - self.now(), self.wall_left() - _MARGIN_S) - self.lns_overhead
             if room <= 2 * _MARGIN_S:
                 break
+            began = time.perf_counter()
             home = self.best_path[0] if problem.closed else None
             w, lists = self.improver.weights(home)
             if self.picker is None or self.picker[0] != home:
@@ -565,11 +572,14 @@ class _Search:
             seconds = min(room - _MARGIN_S, _LNS_STEP_S)
             stats: dict = {}
             units = seconds * DETERMINISTIC_UNITS_PER_S if self.deterministic else None
-            better = relink(w, tour, free, self.allowed_arcs(home, w, lists), self.improver.groups,
+            allowed = self.allowed_arcs(home, w, lists)
+            better = relink(w, tour, free, allowed, self.improver.groups,
                             seconds if not self.deterministic else max(self.wall_left() - _MARGIN_S, 0.01),
                             seed=self.options.seed + steps, deterministic_units=units,
                             stop=self.options.stop, stats=stats, extra=sorted(extra))
             steps += 1
+            around = time.perf_counter() - began - stats.get("solve_s", 0.0)
+            self.lns_overhead = max(0.9 * self.lns_overhead, around)
             self.used_units += stats.get("units", 0.0)
             if self.deterministic:
                 self.work_s += stats.get("units", 0.0) / DETERMINISTIC_UNITS_PER_S + _LNS_BUILD_S
@@ -595,10 +605,10 @@ class _Search:
         if self._allowed is not None and self._allowed[0] == key:
             return self._allowed[1]
         n = self.problem.m
+        lp = self.lp
         if self._candidates is None or self._candidates[0] != home:
             cand = np.zeros((n + 1, n + 1), dtype=bool)
             sources = [lists]
-            lp = self.lp
             if lp is not None and lp.solved:
                 score = np.full((n + 1, n + 1), 0.0)
                 score[:n, :n] = np.where(np.isfinite(lp.reduced), lp.reduced, -np.inf)
@@ -614,7 +624,6 @@ class _Search:
             cand[n, :] = cand[:, n] = True
             self._candidates = (home, cand)
         allowed = self._candidates[1].copy()
-        lp = self.lp
         if lp is not None and lp.solved:
             useful = lp.useful_arcs(max(self.best_cost, self.options.min_cost))
             if home is not None:

@@ -27,6 +27,7 @@ it in the neighbour lists, or a window of consecutive tour nodes.
 from __future__ import annotations
 
 import random
+import time
 import warnings
 
 import numpy as np
@@ -161,7 +162,8 @@ def relink(
     stop : threading.Event, optional
         Interrupts CP-SAT.
     stats : dict, optional
-        Receives ``"units"`` (CP-SAT's deterministic time) and ``"status"``.
+        Receives ``"units"`` (CP-SAT's deterministic time), ``"status"`` and
+        ``"solve_s"`` (CP-SAT's wall time).
     extra : iterable of int
         Nodes off the tour that may be added (those of points not placed).
 
@@ -281,10 +283,12 @@ def relink(
         p.max_deterministic_time = deterministic_units
     if stop is not None:
         p.catch_sigint_signal = False
+    began = time.perf_counter()
     status = call_watching(lambda: solver.solve(model), stop, solver.stop_search)
     if stats is not None:
         stats["units"] = stats.get("units", 0.0) + solver.deterministic_time
         stats["status"] = solver.status_name(status)
+        stats["solve_s"] = time.perf_counter() - began
     if status not in (cp_model.OPTIMAL, cp_model.FEASIBLE):
         return None
     # the real successor of every node on the new tour

@@ -32,8 +32,7 @@ import time
 from dataclasses import dataclass, replace
 
 import numpy as np
-from ortools.linear_solver import linear_solver_pb2
-from ortools.linear_solver.python import model_builder_helper
+from ortools.linear_solver import linear_solver_pb2, pywraplp
 
 from ..tolerances import (
     CUT_VIOLATION,
@@ -176,6 +175,7 @@ def lp_bound(
     best = None
     rounds = 0
     work = 0.0
+    glop = _Glop(layout)
     while rounds < max_rounds:
         if deadline is not None and rounds and time.perf_counter() > deadline:
             break
@@ -188,9 +188,12 @@ def lp_bound(
         rounds += 1
         work += round_work
         limit = None if deadline is None else max(deadline - time.perf_counter(), _MIN_ROUND_S)
-        x, y, duals = _solve_lp(c[rows, cols], rows, cols, layout, cuts, limit, stop)
+        glop.add_columns(rows, cols, c[rows, cols])
+        glop.add_cuts(cuts)
+        x, y, duals = glop.solve(limit, stop)
         if duals is None:
             break
+        rows, cols = glop.rows, glop.cols
         bound, reduced = _lagrangian(c, arcs, layout, cuts, duals)
         if best is None or bound < best[0]:
             flow = np.zeros((n, n))
@@ -209,6 +212,111 @@ def lp_bound(
     bound, reduced, flow = best
     reduced = np.where(arcs, reduced, np.nan)
     return LpBound(float(bound), reduced, flow, rounds, tuple(cuts), int(columns.sum()), True, work)
+
+
+class _Glop:
+    """The path LP kept in one GLOP model between rounds: new columns and cuts
+    are added to it, and each solve starts from the last one's basis (a dual
+    simplex after new cuts), which is what makes later rounds cheap.
+
+    Variable order is that of creation (arcs as they come, then per node s,
+    e, y); :meth:`solve` gives x in the order of :attr:`rows`/:attr:`cols`
+    and the duals in the order of :func:`_lagrangian`: out (m), in (m), the
+    end rows, the point rows, cuts.
+    """
+
+    def __init__(self, layout: _Layout):
+        self.solver = pywraplp.Solver.CreateSolver("GLOP")
+        solver = self.solver
+        # Each round adds cuts (rows) to an optimal basis: the dual simplex goes
+        # on from it, and presolve is off so that the basis carries over (at
+        # 1,000 points: 10 rounds in 28 s, against 5 in 35 s solved afresh).
+        solver.SetSolverSpecificParametersAsString("use_preprocessing: false, use_dual_simplex: true")
+        self.layout = layout
+        n = layout.m
+        inf = solver.infinity()
+        self.objective = solver.Objective()
+        self.objective.SetMaximization()
+        self.s = [solver.NumVar(0.0, float(ub), "") for ub in layout.s_ub.tolist()]
+        self.e = [solver.NumVar(0.0, float(ub), "") for ub in layout.e_ub.tolist()]
+        self.y = [solver.NumVar(0.0, 1.0, "") for _ in range(n)]
+        self.out = [solver.Constraint(0.0, 0.0) for _ in range(n)]
+        self.into = [solver.Constraint(0.0, 0.0) for _ in range(n)]
+        for i in range(n):
+            self.out[i].SetCoefficient(self.e[i], 1.0)
+            self.out[i].SetCoefficient(self.y[i], -1.0)
+            self.into[i].SetCoefficient(self.s[i], 1.0)
+            self.into[i].SetCoefficient(self.y[i], -1.0)
+        self.ends = []
+        for row in layout.ends:
+            ct = solver.Constraint(1.0, 1.0)
+            for variables, coef in zip((self.s, self.e, self.y), row):
+                for i in np.flatnonzero(coef).tolist():
+                    ct.SetCoefficient(variables[i], float(coef[i]))
+            self.ends.append(ct)
+        self.points = []
+        for point in layout.multi.tolist():
+            ct = solver.Constraint(-inf, 1.0)
+            for i in np.flatnonzero(layout.groups == point).tolist():
+                ct.SetCoefficient(self.y[i], 1.0)
+            self.points.append(ct)
+        self.cuts: list = []  # (members, constraint)
+        self.arc_vars: list = []
+        self.rows = np.empty(0, dtype=np.int64)
+        self.cols = np.empty(0, dtype=np.int64)
+        self.present = np.zeros((n, n), dtype=bool)
+
+    def add_columns(self, rows: np.ndarray, cols: np.ndarray, obj: np.ndarray) -> None:
+        """Arcs ``rows[k] -> cols[k]`` (value ``obj[k]``) not in the model yet."""
+        new = ~self.present[rows, cols]
+        rows, cols, obj = rows[new], cols[new], obj[new]
+        if rows.size == 0:
+            return
+        self.present[rows, cols] = True
+        solver = self.solver
+        out, into, objective = self.out, self.into, self.objective
+        fresh = []
+        for i, j, value in zip(rows.tolist(), cols.tolist(), obj.tolist()):
+            x = solver.NumVar(0.0, 1.0, "")
+            out[i].SetCoefficient(x, 1.0)
+            into[j].SetCoefficient(x, 1.0)
+            objective.SetCoefficient(x, value)
+            fresh.append(x)
+        for members, ct in self.cuts:
+            for k in np.flatnonzero(members[rows] & members[cols]).tolist():
+                ct.SetCoefficient(fresh[k], 1.0)
+        self.arc_vars += fresh
+        self.rows = np.concatenate((self.rows, rows))
+        self.cols = np.concatenate((self.cols, cols))
+
+    def add_cuts(self, cuts) -> None:
+        """Subtour cuts ``x(A(S)) <= y(S) - y_k`` not in the model yet."""
+        solver = self.solver
+        for members, k in cuts[len(self.cuts):]:
+            ct = solver.Constraint(-solver.infinity(), 0.0)
+            for a in np.flatnonzero(members[self.rows] & members[self.cols]).tolist():
+                ct.SetCoefficient(self.arc_vars[a], 1.0)
+            for i in np.flatnonzero(members).tolist():
+                if i != k:
+                    ct.SetCoefficient(self.y[i], -1.0)
+            self.cuts.append((members, ct))
+
+    def solve(self, time_limit_s=None, stop=None):
+        """(x, y, duals), or (None, None, None) when GLOP did not reach the
+        optimum (in ``time_limit_s``, or before ``stop`` was set)."""
+        solver = self.solver
+        if time_limit_s is not None:
+            solver.SetTimeLimit(max(int(time_limit_s * 1000), 1))
+        status = call_watching(solver.Solve, stop, solver.InterruptSolve)
+        if status != pywraplp.Solver.OPTIMAL:
+            return None, None, None
+        response = linear_solver_pb2.MPSolutionResponse()
+        solver.FillSolutionResponseProto(response)
+        values = np.array(response.variable_value)
+        n = self.layout.m
+        x = values[3 * n :]
+        y = values[2 * n : 3 * n]
+        return x, y, np.array(response.dual_value)
 
 
 def _work(rows: np.ndarray, cols: np.ndarray, layout: "_Layout", cuts) -> float:
@@ -284,72 +392,6 @@ def _first_columns(c: np.ndarray, arcs: np.ndarray) -> np.ndarray:
     in_best = np.argpartition(-value, _START_ARCS, axis=0)[:_START_ARCS, :]
     keep[in_best, np.arange(n)[None, :]] = True
     return keep & arcs
-
-
-def _solve_lp(obj, rows, cols, layout: _Layout, cuts, time_limit_s=None, stop=None):
-    """Solve the restricted LP with GLOP; (x, y, duals) or (None, None, None)
-    when GLOP did not reach the optimum (in ``time_limit_s``, or before
-    ``stop`` was set).
-
-    Variable order: arcs, s (n), e (n), y (n). Constraint order: out (n),
-    in (n), the end rows, the point rows, cuts.
-    """
-    n = layout.m
-    s_ub, e_ub = layout.s_ub, layout.e_ub
-    m = rows.size
-    request = linear_solver_pb2.MPModelRequest()
-    request.solver_type = linear_solver_pb2.MPModelRequest.GLOP_LINEAR_PROGRAMMING
-    if time_limit_s is not None:
-        request.solver_time_limit_seconds = time_limit_s
-    model = request.model
-    model.maximize = True
-    add = model.variable.add
-    for value in obj.tolist():
-        add(lower_bound=0.0, upper_bound=1.0, objective_coefficient=value)
-    for ub in np.concatenate((s_ub, e_ub, np.ones(n))).tolist():
-        add(lower_bound=0.0, upper_bound=ub)
-    s0, e0, y0 = m, m + n, m + 2 * n
-    arc_ids = np.arange(m)
-    out_of = _group(rows, n, arc_ids)
-    into = _group(cols, n, arc_ids)
-    for i in range(n):
-        ct = model.constraint.add(lower_bound=0.0, upper_bound=0.0)
-        ct.var_index.extend(out_of[i] + [e0 + i, y0 + i])
-        ct.coefficient.extend([1.0] * len(out_of[i]) + [1.0, -1.0])
-    for i in range(n):
-        ct = model.constraint.add(lower_bound=0.0, upper_bound=0.0)
-        ct.var_index.extend(into[i] + [s0 + i, y0 + i])
-        ct.coefficient.extend([1.0] * len(into[i]) + [1.0, -1.0])
-    for row in layout.ends:
-        ct = model.constraint.add(lower_bound=1.0, upper_bound=1.0)
-        for first, coef in zip((s0, e0, y0), row):
-            nz = np.flatnonzero(coef)
-            ct.var_index.extend((first + nz).tolist())
-            ct.coefficient.extend(coef[nz].tolist())
-    for point in layout.multi.tolist():
-        ct = model.constraint.add(lower_bound=-np.inf, upper_bound=1.0)
-        ct.var_index.extend((y0 + np.flatnonzero(layout.groups == point)).tolist())
-        ct.coefficient.extend([1.0] * int(np.count_nonzero(layout.groups == point)))
-    for members, k in cuts:
-        inside = np.flatnonzero(members[rows] & members[cols])
-        ys = [y0 + int(i) for i in np.flatnonzero(members) if i != k]
-        ct = model.constraint.add(lower_bound=-np.inf, upper_bound=0.0)
-        ct.var_index.extend(inside.tolist() + ys)
-        ct.coefficient.extend([1.0] * inside.size + [-1.0] * len(ys))
-    glop = model_builder_helper.ModelSolverHelper("glop")
-    data = request.SerializeToString()
-    answer = call_watching(lambda: glop.solve_serialized_request(data), stop, glop.interrupt_solve)
-    response = linear_solver_pb2.MPSolutionResponse.FromString(answer)
-    if response.status != linear_solver_pb2.MPSOLVER_OPTIMAL:
-        return None, None, None
-    values = np.array(response.variable_value)
-    return values[:m], values[y0:], np.array(response.dual_value)
-
-
-def _group(keys: np.ndarray, n: int, ids: np.ndarray) -> list[list[int]]:
-    order = np.argsort(keys, kind="stable")
-    splits = np.searchsorted(keys[order], np.arange(1, n))
-    return [part.tolist() for part in np.split(ids[order], splits)]
 
 
 def _lagrangian(c, arcs, layout: _Layout, cuts, duals):
