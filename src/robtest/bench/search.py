@@ -13,6 +13,14 @@ method with the same time limit:
   per core);
 - ``dfs``: the paper's revised DFS (:func:`robtest.solve.dfs.solve_dfs`).
 
+Peers (``--peers``, outside programs that are not dependencies): ``lkh``,
+LKH-3 through the ``elkai`` package (:mod:`robtest.bench.lkh`; academic and
+non-commercial use only), run on the ``points`` family with the same wall
+clock as the methods and skipped with a message when ``elkai`` is not
+installed. The report then adds a side-by-side table of best costs: per
+size and seed, ``ours``'s best, its gap to its own bound and its time
+used, the peer's best and time, and ``ours``'s lead over the peer.
+
 Instance families (``--families``): ``points``, the paper's graphs as
 above; ``grouped``, the same graphs with every point split into 2-6
 configuration-like nodes (:func:`robtest.bench.grouped.configuration_graph`),
@@ -39,8 +47,9 @@ import time
 from dataclasses import dataclass
 
 from ..errors import BenchConfigError, PathError, SolutionError, SolverError
+from . import lkh
 
-__all__ = ["METHODS", "FAMILIES", "BASELINE", "SearchBenchConfig", "QUICK", "run_benchmark", "report", "run_line"]
+__all__ = ["METHODS", "PEERS", "FAMILIES", "BASELINE", "SearchBenchConfig", "QUICK", "run_benchmark", "report", "run_line"]
 
 #: Method name -> one line of description, in the table's column order.
 METHODS = {
@@ -48,6 +57,11 @@ METHODS = {
     "plain-8": "plain circuit model, no help, 8 workers",
     "plain-default": "plain circuit model, CP-SAT's default workers (one per core)",
     "dfs": "the paper's revised DFS",
+}
+
+#: Peer name -> one line of description (programs that are not dependencies).
+PEERS = {
+    "lkh": "LKH-3 through elkai (academic and non-commercial use only; not a dependency)",
 }
 
 #: The method every ratio is taken against.
@@ -63,33 +77,44 @@ FAMILIES = {
 @dataclass(frozen=True)
 class SearchBenchConfig:
     """What to run: sizes, seeds 1..``seeds``, time limit per search, methods,
-    instance families."""
+    instance families, peers."""
 
     sizes: tuple[int, ...] = (15, 50, 100, 200, 300, 1000)
     seeds: int = 3
     time_limit_s: float = 60.0
     methods: tuple[str, ...] = tuple(METHODS)
     families: tuple[str, ...] = ("points",)
+    peers: tuple[str, ...] = ()
 
 
 #: ``--quick``: a minute or so.
 QUICK = SearchBenchConfig(sizes=(15, 50), seeds=2, time_limit_s=5.0)
 
 
-def run_benchmark(config: SearchBenchConfig, on_run=None) -> dict:
-    """Every (family, size, seed, method) run, each in its own process.
+def run_benchmark(config: SearchBenchConfig, on_run=None, on_skip=None) -> dict:
+    """Every (family, size, seed, method) run, then each peer's, each in its own process.
+
+    Parameters
+    ----------
+    config : SearchBenchConfig
+    on_run : callable, optional
+        Called with each run's record as it ends.
+    on_skip : callable, optional
+        Called, before any run, with the reason of each peer skipped.
 
     Returns
     -------
     dict
-        ``config``, ``machine`` (cores, load before and after) and ``runs``:
+        ``config``, ``machine`` (cores, load before and after), ``runs``:
         one record per run with status, cost, bound, gap, wall time,
-        the child's peak memory and the solver's stats.
+        the child's peak memory and the solver's stats (a peer's ``method``
+        is its name, its ``bound`` None), and ``skipped``: the peers not
+        run, with the reason.
 
     Raises
     ------
     BenchConfigError
-        An unknown method or a size below 2.
+        An unknown method, family or peer, or a size below 2.
     """
     from .machine import environment
 
@@ -101,6 +126,16 @@ def run_benchmark(config: SearchBenchConfig, on_run=None) -> dict:
     unknown = [f for f in config.families if f not in FAMILIES]
     if unknown or not config.families:
         raise BenchConfigError(f"families: unknown {', '.join(unknown) or '(none)'}; known: {', '.join(FAMILIES)}")
+    unknown = [p for p in config.peers if p not in PEERS]
+    if unknown:
+        raise BenchConfigError(f"peers: unknown {', '.join(unknown)}; known: {', '.join(PEERS)}")
+    skipped = {}
+    if "lkh" in config.peers and not lkh.available():
+        skipped["lkh"] = "elkai is not installed (pip install elkai): the LKH-3 peer is skipped"
+    peers = [p for p in config.peers if p not in skipped]
+    for why in skipped.values():
+        if on_skip is not None:
+            on_skip(why)
     context = multiprocessing.get_context("spawn")
     load_before = os.getloadavg()
     runs = []
@@ -108,9 +143,11 @@ def run_benchmark(config: SearchBenchConfig, on_run=None) -> dict:
         for size in config.sizes:
             for seed in range(1, config.seeds + 1):
                 graph = _instance(size, seed, family)
-                for method in config.methods:
+                # peers take one node per point: the points family only
+                for method in [*config.methods, *(peers if family == "points" else ())]:
+                    run = _timed_peer if method in PEERS else _timed_run
                     with context.Pool(1) as pool:
-                        record = pool.apply(_timed_run, (graph, method, config.time_limit_s))
+                        record = pool.apply(run, (graph, method, config.time_limit_s))
                     record.update(
                         family=family, size=size, seed=seed, method=method, nodes=graph.n,
                         density=round(graph.density, 4),
@@ -125,6 +162,7 @@ def run_benchmark(config: SearchBenchConfig, on_run=None) -> dict:
             "time_limit_s": config.time_limit_s,
             "methods": list(config.methods),
             "families": list(config.families),
+            "peers": peers,
         },
         "machine": {
             **environment(),
@@ -132,14 +170,17 @@ def run_benchmark(config: SearchBenchConfig, on_run=None) -> dict:
             "load_after": [round(v, 2) for v in os.getloadavg()],
         },
         "runs": runs,
+        "skipped": skipped,
     }
 
 
 def run_line(record: dict) -> str:
-    """One run as a line of text: size, seed, method, status, time and gap."""
+    """One run as a line of text: size, seed, method, status, time, cost and gap."""
     family = "" if record.get("family", "points") == "points" else f"{record['family']} "
     line = (f"  {family}n={record['size']:<5} seed={record['seed']} {record['method']:<14} "
             f"{record['status']:<10} {record['time_s']:8.2f} s")
+    if record["cost"] is not None:
+        line += f"  cost {record['cost']:.3f}"
     return line if record["gap"] is None else line + f"  gap {100 * record['gap']:.4f}%"
 
 
@@ -188,6 +229,29 @@ def _timed_run(graph, method: str, time_limit_s: float) -> dict:
     }
 
 
+def _timed_peer(graph, peer: str, time_limit_s: float) -> dict:
+    """One peer's run in this (child) process; its path checked by the validator."""
+    from ..solve import SearchOptions
+    from ..solve.validate import check_path
+
+    began = time.perf_counter()
+    path, stats = lkh.lkh_path(graph.cost, time_limit_s)
+    elapsed = time.perf_counter() - began
+    try:
+        cost = check_path(graph, path, SearchOptions())
+    except PathError as exc:
+        raise SolverError(f"the {peer} peer returned a broken path: {exc}") from exc
+    return {
+        "status": "feasible",
+        "cost": cost,
+        "bound": None,
+        "gap": None,
+        "time_s": round(elapsed, 4),
+        "peak_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1),
+        "stats": stats,
+    }
+
+
 def summary(runs: list[dict], size: int, method: str, time_limit_s: float) -> dict | None:
     """Median time to proof (all proved) or median gap, for one table cell
     (``runs`` of one family)."""
@@ -218,6 +282,10 @@ def report(result: dict) -> str:
             lines += ([""] if lines else []) + [f"{family}: {FAMILIES[family]}", ""]
         lines += _table(runs, config, grouped=family != "points")
     runs = result["runs"]
+    for peer in config.get("peers", []):
+        lines += ["", f"Best costs side by side with {peer}: {PEERS[peer]}", ""] + _side_by_side(runs, config, peer)
+    for why in result.get("skipped", {}).values():
+        lines += ["", why]
     machine = result["machine"]
     notes = [
         "",
@@ -255,6 +323,28 @@ def _table(runs: list[dict], config: dict, grouped: bool) -> list[str]:
         if BASELINE in methods:
             cells += [_ratio(sums[m], sums[BASELINE]) for m in methods if m != BASELINE]
         lines.append("| " + " | ".join(cells) + " |")
+    return lines
+
+
+def _side_by_side(runs: list[dict], config: dict, peer: str) -> list[str]:
+    """Per size and seed: ``ours``'s best, gap to its bound and time used,
+    the peer's best and time, and how far ``ours``'s best is above the peer's."""
+    head = ["points", "seed", "ours best", "ours gap to own bound", "ours time", f"{peer} best",
+            f"{peer} time", f"ours vs {peer}"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
+    points = [r for r in runs if r.get("family", "points") == "points"]
+    for size in config["sizes"]:
+        for seed in range(1, config["seeds"] + 1):
+            mine = [r for r in points if (r["size"], r["seed"], r["method"]) == (size, seed, "ours")]
+            theirs = [r for r in points if (r["size"], r["seed"], r["method"]) == (size, seed, peer)]
+            if not mine or not theirs:
+                continue
+            m, p = mine[0], theirs[0]
+            gap = "-" if m["gap"] is None else f"{100 * m['gap']:.4f}%"
+            lead = "-" if m["cost"] is None else f"{100 * (m['cost'] - p['cost']) / p['cost']:+.4f}%"
+            best = "-" if m["cost"] is None else f"{m['cost']:.1f}"
+            lines.append(f"| {size} | {seed} | {best} | {gap} | {_seconds(m['time_s'])} | {p['cost']:.1f} | "
+                         f"{_seconds(p['time_s'])} | {lead} |")
     return lines
 
 

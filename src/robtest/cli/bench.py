@@ -125,7 +125,7 @@ def bench_reach(args: argparse.Namespace) -> int:
 
 
 def search_arguments(p: argparse.ArgumentParser) -> None:
-    from ..bench.search import FAMILIES, METHODS
+    from ..bench.search import FAMILIES, METHODS, PEERS
 
     p.add_argument("--sizes", type=sizes, metavar="N,N,...",
                    help="numbers of points (default 15,50,100,200,300,1000)")
@@ -136,6 +136,9 @@ def search_arguments(p: argparse.ArgumentParser) -> None:
                    help=f"methods among {', '.join(METHODS)} (default all)")
     p.add_argument("--families", type=names_of(tuple(FAMILIES)), metavar="F,F,...",
                    help=f"instance families among {', '.join(FAMILIES)} (default points)")
+    p.add_argument("--peer", dest="peers", action="append", choices=tuple(PEERS), metavar="NAME",
+                   help=f"also run a peer program side by side ({'; '.join(f'{k}: {v}' for k, v in PEERS.items())});"
+                        " skipped with a message when it is not installed; may be repeated")
     p.add_argument("--quick", action="store_true", help="sizes 15,50, 2 seeds, 5 s (about a minute)")
     p.add_argument("--json", metavar="FILE", help="also write every run as JSON")
 
@@ -151,6 +154,7 @@ def search_config(args: argparse.Namespace):
         time_limit_s=args.time_limit or base.time_limit_s,
         methods=args.methods or base.methods,
         families=args.families or base.families,
+        peers=tuple(dict.fromkeys(args.peers or ())),
     )
 
 
@@ -158,7 +162,8 @@ def bench_search(args: argparse.Namespace) -> int:
     from ..bench.search import report, run_benchmark, run_line
     from ..io import json_text, write_outputs
 
-    result = run_benchmark(search_config(args), on_run=lambda record: print(run_line(record), flush=True))
+    result = run_benchmark(search_config(args), on_run=lambda record: print(run_line(record), flush=True),
+                           on_skip=lambda why: print(why, flush=True))
     print(report(result))
     if args.json:
         write_outputs({args.json: json_text(result)})

@@ -554,8 +554,10 @@ class _Search:
         size = self.lns_size or min(_LNS_SIZE, n)
         steps = found = 0
         while not self.proved() and not self.stopped():
-            # (the model's building and reading take time beside CP-SAT's own)
-            room = min(until - self.now(), self.wall_left() - _MARGIN_S) - self.lns_overhead
+            # (the model's building and reading take time beside CP-SAT's own;
+            # deterministic mode counts them at a fixed rate, never measured)
+            overhead = _LNS_BUILD_S if self.deterministic else self.lns_overhead
+            room = min(until - self.now(), self.wall_left() - _MARGIN_S) - overhead
             if room <= 2 * _MARGIN_S:
                 break
             began = time.perf_counter()
