@@ -74,6 +74,7 @@ def test_sizes_and_cutoffs_parse():
     (("search", "--seeds", "0"), "must be >= 1, got 0"),
     (("search", "--time-limit", "0"), "must be > 0"),
     (("search", "--methods", "ours,magic"), "unknown magic; known: ours, plain-8, plain-default, dfs"),
+    (("search", "--peer", "magic"), "invalid choice: 'magic' (choose from 'lkh')"),
     (("implicit", "--points", "3"), "--points: must be >= 10, got 3"),
     (("reach", "--zones", "0"), "--zones: must be >= 1, got 0"),
 ])
@@ -89,6 +90,7 @@ def test_quick_and_explicit_configurations():
     assert cli_bench.search_config(parse("search", "--sizes", "10,20", "--seeds", "2", "--time-limit", "3",
                                          "--methods", "ours,dfs")) == search.SearchBenchConfig(
         (10, 20), 2, 3.0, ("ours", "dfs"))
+    assert cli_bench.search_config(parse("search", "--quick", "--peer", "lkh", "--peer", "lkh")).peers == ("lkh",)
     assert cli_bench.paper_config(parse("paper", "--quick")) == paper.QUICK
     assert cli_bench.paper_config(parse("paper", "--quick", "--sizes", "10", "--runs", "1")) == \
         paper.PaperConfig(sizes=(10,), runs=1, timeout_s=2.0, cutoffs_s=paper.QUICK.cutoffs_s)

@@ -198,6 +198,37 @@ def test_deterministic_mode_gives_the_same_solution_twice_at_300_points():
 
 
 @pytest.mark.slow
+def test_deterministic_mode_ignores_a_clock_that_runs_fast(monkeypatch):
+    """At 300 points, a run whose wall clock goes 1.6x faster (a loaded or a
+    slower machine, as the search sees it) gives the same answer and does
+    the same work: a phase, an LP round or a neighbourhood step sized by the
+    wall clock would come out shorter and change the path or the bound."""
+    import time
+
+    from robtest.bench.instances import random_scene
+    from robtest.graph.build import build_graph
+    from robtest.scene.load import scene_from_dict
+
+    graph = build_graph(scene_from_dict(random_scene(300, 6, seed=3), source="test"))
+    options = SearchOptions(time_limit_s=3.0, deterministic=True)
+    first = solve_cpsat(graph, options)
+    real = time.perf_counter
+    origin = real()
+    monkeypatch.setattr(time, "perf_counter", lambda: origin + 1.6 * (real() - origin))
+    second = solve_cpsat(graph, options)
+    monkeypatch.undo()
+    if first.stats.get("clock_cut") or second.stats.get("clock_cut"):
+        pytest.skip("the wall clock's safety net ended a run: this machine is over "
+                    "DETERMINISTIC_GRACE / 1.6 times slower than the work budgets assume")
+    check_solution(graph, options, first)
+    assert (first.status, first.path, first.cost, first.bound) == (
+        second.status, second.path, second.cost, second.bound)
+    work = ("lp_rounds", "lp_cuts", "stages", "cpsat_arcs", "cpsat_units", "work_s",
+            "polish_turns", "lns_steps", "lns_found")
+    assert [first.stats.get(k) for k in work] == [second.stats.get(k) for k in work]
+
+
+@pytest.mark.slow
 def test_deterministic_mode_with_two_visits_and_eight_workers():
     graph = paper_graph(12, 5)
     options = SearchOptions(time_limit_s=2.0, deterministic=True, max_visits=2, workers=8)
