@@ -391,7 +391,7 @@ class _Search:
         self.interrupted = False
         self.improver: PathImprover | None = None
         self.lns_size = 0
-        self.lns_overhead = 0.0  # seconds a neighbourhood takes beside CP-SAT's solve
+        self.lns_overhead = 0.0  # seconds a neighbourhood takes beyond CP-SAT's time limit
         self.picker = None
         self._allowed = None
         self._candidates = None
@@ -580,7 +580,8 @@ class _Search:
                             seed=self.options.seed + steps, deterministic_units=units,
                             stop=self.options.stop, stats=stats, extra=sorted(extra))
             steps += 1
-            around = time.perf_counter() - began - stats.get("solve_s", 0.0)
+            # beside CP-SAT's time limit: building, reading, and CP-SAT's own overrun
+            around = time.perf_counter() - began - min(stats.get("solve_s", 0.0), seconds)
             self.lns_overhead = max(0.9 * self.lns_overhead, around)
             self.used_units += stats.get("units", 0.0)
             if self.deterministic:

@@ -187,6 +187,7 @@ class PathImprover:
         self.groups = np.append(problem.groups, problem.n_points)
         self._open = None
         self._loops: dict = {}
+        self._best: tuple | None = None  # (home, (succ, pred)) of the whole-tour moves
 
     def weights(self, home: int | None = None):
         """``(w, (succ, pred))``: the weights of :meth:`Problem.weights` (open
@@ -232,8 +233,11 @@ class PathImprover:
         w, lists = self.weights(home)
         tour = np.array([n, *inner, n], dtype=np.int64)
         before = _tour_cost(w, tour)
+        if self._best is None or self._best[0] != home:
+            # (0.2-0.8 s at 2,000 points: once, not at every call)
+            self._best = (home, _best_arcs(w))
         tour = _local_search(w, self.groups, tour, deadline, max_steps, problem.grouped, stop, counts,
-                             kicks=True, seed=seed, lists=lists)
+                             kicks=True, seed=seed, lists=lists, best=self._best[1])
         if not _tour_cost(w, tour) > before:
             return path
         body = tuple(int(v) for v in tour[1:-1])
@@ -517,6 +521,7 @@ def _local_search(
     kicks: bool = False,
     seed: int = 0,
     lists=None,
+    best=None,
 ) -> np.ndarray:
     """Or-opt (:mod:`robtest.solve.improve`), then the whole-tour moves,
     in turn until neither improves.
@@ -530,13 +535,11 @@ def _local_search(
     TSP local search), so one round costs O(n k), not O(n^2). With
     ``kicks`` the or-opt phase is an iterated local search (kicks and
     repairs until the deadline or the budget). A step is one whole-tour
-    move, or ``n`` or-opt evaluations (about the same work).
+    move, or ``n`` or-opt evaluations (about the same work). ``lists`` and
+    ``best`` (:func:`_best_arcs`) are built from ``w`` when not given.
     """
-    k = min(_NEIGHBOURS, w.shape[0] - 1)
     n_nodes = w.shape[0]
-    # The k best successors / predecessors of every node (in no order).
-    succ = np.argpartition(-w, k - 1, axis=1)[:, :k]
-    pred = np.argpartition(-w, k - 1, axis=0)[:k, :].T
+    succ, pred = best if best is not None else _best_arcs(w)
     lists = lists or neighbour_lists(w)
     moves = (
         lambda w_, t_: _add_point(w_, groups, t_),
@@ -574,6 +577,13 @@ def _local_search(
     if counts is not None:
         counts["steps"] = counts.get("steps", 0) + step
     return tour
+
+
+def _best_arcs(w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(N, k) int`` each: the ``_NEIGHBOURS`` best successors and
+    predecessors of every node (in no order) of the whole-tour moves."""
+    k = min(_NEIGHBOURS, w.shape[0] - 1)
+    return np.argpartition(-w, k - 1, axis=1)[:, :k], np.argpartition(-w, k - 1, axis=0)[:k, :].T
 
 
 def _prefix(w: np.ndarray, frm: np.ndarray, to: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
