@@ -83,3 +83,17 @@ def test_a_proved_infeasibility_is_status_1_with_its_reason_and_the_result_file(
                           "costs at least 100000, visits no point more than 2 times; "
                           "the dfs search proved it")
     assert json.loads(out.read_text())["status"] == "infeasible"
+
+
+@pytest.mark.slow
+def test_deterministic_plans_of_300_points_are_the_same_bytes(tmp_path):
+    """Issue 15: two ``--deterministic`` runs at 300 points once gave different bounds."""
+    scene = tmp_path / "cell.yaml"
+    scene.write_text(scene_yaml(random_scene(300, 6, seed=5)))
+    outputs = []
+    for k in range(2):
+        out = tmp_path / f"plan{k}.json"
+        assert main(["plan", str(scene), "--deterministic", "--time-limit", "2", "-q", "--json", str(out)]) == 0
+        outputs.append(out.read_bytes())
+    assert outputs[0] == outputs[1]
+    assert json.loads(outputs[0])["status"] in ("feasible", "optimal")
