@@ -24,7 +24,8 @@ from .kinematics import ArmKinematics
 from .model import JOINTS, Margins
 from .moves import MoveResults, Resolution, decide_moves, winding_ok
 
-__all__ = ["Nodes", "PairMoves", "Arcs", "point_nodes", "pair_moves", "node_arcs", "joint_windings"]
+__all__ = ["Nodes", "PairMoves", "Arcs", "point_nodes", "pair_moves", "node_arcs", "joint_windings",
+           "wanted_nodes"]
 
 #: A move's end joints this close (deg) to a node's are that node (the change is summed from samples).
 SAME_NODE_DEG = 1e-3
@@ -114,6 +115,8 @@ def pair_moves(kin: ArmKinematics, tcp, margins: Margins, speed_mm_s: float, spe
 def node_arcs(kin: ArmKinematics, nodes: Nodes, pairs: PairMoves, margins: Margins) -> Arcs:
     """Every feasible node-to-node move, both directions of every pair.
 
+    Point pairs absent from ``pairs`` (blocked before the arm was asked) have no arcs.
+
     Examples
     --------
     >>> from robtest.arm.catalog import arm_by_name
@@ -133,7 +136,8 @@ def node_arcs(kin: ArmKinematics, nodes: Nodes, pairs: PairMoves, margins: Margi
     src, dst, pair, rev = [], [], [], []
     for n in range(len(nodes)):
         i, s = int(nodes.point[n]), int(nodes.slot[n])
-        others = [j for j in range(int(nodes.point.max()) + 1) if j != i and (j, s) in index]
+        others = [j for j in range(int(nodes.point.max()) + 1)
+                  if j != i and (j, s) in index and (min(i, j), max(i, j)) in pair_of]
         if not others:
             continue
         ks = np.array([pair_of[(min(i, j), max(i, j))] for j in others])
@@ -150,3 +154,25 @@ def node_arcs(kin: ArmKinematics, nodes: Nodes, pairs: PairMoves, margins: Margi
                     pair.append(k)
                     rev.append(b)
     return Arcs(np.array(src, dtype=int), np.array(dst, dtype=int), np.array(pair, dtype=int), np.array(rev, dtype=bool))
+
+
+def wanted_nodes(nodes: Nodes, wanted) -> np.ndarray:
+    """``(N,) bool``: the nodes whose confdata is their point's wanted one (every node of a point without).
+
+    ``wanted`` holds, per point, ABB confdata ``(cf1, cf4, cf6, cfx)`` or None
+    (a scene point's ``config``, from a RAPID module's robtarget).
+
+    Examples
+    --------
+    >>> nodes = Nodes(np.array([0, 0, 1]), np.array([0, 4, 0]), np.zeros((3, 6)),
+    ...               np.array([[0, 0, 0, 0], [0, 0, 0, 1], [1, 0, 0, 0]]))
+    >>> wanted_nodes(nodes, [(0, 0, 0, 1), None]).tolist()
+    [False, True, True]
+    """
+    keep = np.ones(len(nodes), dtype=bool)
+    for point, config in enumerate(wanted):
+        if config is None:
+            continue
+        mine = nodes.point == point
+        keep[mine] = np.all(nodes.config[mine] == np.asarray(config, dtype=int), axis=1)
+    return keep

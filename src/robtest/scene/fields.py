@@ -19,6 +19,8 @@ import numpy as np
 
 from ..errors import SceneError
 from ..tolerances import QUATERNION_NORM_TOLERANCE
+from .files import FileAccess, read_file_bytes
+from .limits import MAX_FILE_BYTES
 from .yamlsource import format_path
 
 __all__ = [
@@ -70,6 +72,8 @@ class Problems:
     file: str | None = None
     lines: dict[tuple, int] = field(default_factory=dict)
     items: list[str] = field(default_factory=list)
+    #: What was read but left out, located as problems are; never raised.
+    warnings: list[str] = field(default_factory=list)
     _places: list[tuple[str | None, int]] = field(default_factory=list, repr=False)
 
     def add(self, path: tuple, message: str) -> None:
@@ -82,6 +86,10 @@ class Problems:
         """Add a problem located in another file (a CSV table, a RAPID module), or in the scene's."""
         where = f"{file}:{line}" if line is not None else file
         self._append(file, line, f"{where}: {message}")
+
+    def warn_in_file(self, file: str, line: int | None, message: str) -> None:
+        """Add a warning located in another file (``file:line: message``)."""
+        self.warnings.append(f"{file}:{line}: {message}" if line is not None else f"{file}: {message}")
 
     def _append(self, file: str | None, line: int | None, text: str) -> None:
         self.items.append(text)
@@ -112,11 +120,14 @@ class Field:
     """The value at ``path`` in the scene (``MISSING`` when the user did not write it).
 
     It is the :class:`robtest.shapes.FieldReader` the shape parsers read through.
+    ``files`` says how the files the scene names are read (its folder and
+    size limit; the current folder and the default limit when None).
     """
 
     value: Any
     path: tuple
     problems: Problems
+    files: FileAccess | None = None
 
     # How values are shown in messages, for the parsers given a Field (the
     # shapes' parsers, which do not import this module).
@@ -146,7 +157,7 @@ class Field:
             value = self.value[key]
         else:
             value = MISSING
-        return Field(value, self.path + (key,), self.problems)
+        return Field(value, self.path + (key,), self.problems, self.files)
 
     def items(self) -> list["Field"]:
         """The elements of a list, as fields (empty when not a list)."""
@@ -251,6 +262,23 @@ class Field:
         if any(v is None for v in values):
             return None
         return np.array(values, dtype=float)
+
+    def file_bytes(self) -> tuple[str, bytes] | None:
+        """``(name, data)`` of the file this string names, or None after reporting why it cannot be read.
+
+        The name resolves against the scene's folder; the file is read within
+        the scene's size limit (:class:`~.files.FileAccess`).
+        """
+        name = self.text()
+        if name is None:
+            return None
+        files = self.files or FileAccess(None, MAX_FILE_BYTES)
+        path = files.resolve(name)
+        data, why = read_file_bytes(path, files.max_bytes)
+        if data is None:
+            self.report(f"{why}: {path}")
+            return None
+        return name, data
 
     def quaternion(self, *, default=MISSING):
         """A unit quaternion ``[w, x, y, z]``, normalised; its norm must be within 1e-3 of 1."""

@@ -25,9 +25,12 @@ from ..shapes import workspace_kinds, zone_kinds
 from .arm import ARM_KEYS, check_reach, parse_arm
 from .costs import parse_cost
 from .fields import Field, Problems, describe, format_number
-from .files import read_file_text
+from .files import FileAccess, read_file_text
 from .limits import DEFAULT_LIMITS, MAX_LENGTH_MM, ReadLimits, format_bytes, pair_memory_bytes
+from ..arm.moves import arm_blockers
+from .links import ARM_LINKS_KEY, parse_arm_links
 from .model import Scene, Zone
+from .program import VMAX
 from .points import PointEntry, parse_points, unique_points
 from .sections import parse_check, parse_program, parse_search
 from .yamlsource import parse_document
@@ -41,7 +44,7 @@ FORMAT_VERSION = 1
 RESERVED_ZONE_NAMES = ("workspace", "cost")
 
 _REQUIRED = ("robtest", "workspace", "points")
-_OPTIONAL = ("name", "zones", "clearance", "cost", "search", "program", "check") + ARM_KEYS
+_OPTIONAL = ("name", "zones", "clearance", "cost", "search", "program", "check") + ARM_KEYS + (ARM_LINKS_KEY,)
 
 
 def load_scene(path: str | Path, *, limits: ReadLimits | None = None) -> Scene:
@@ -132,7 +135,7 @@ def _build(
     data, problems: Problems, base_dir: Path | None, source: str | None, default_name: str,
     limits: ReadLimits,
 ) -> Scene:
-    root = Field(data, (), problems)
+    root = Field(data, (), problems, FileAccess(base_dir, limits.max_file_bytes))
     if not isinstance(data, dict):
         # not the text itself: a file given as a scene by mistake is not printed
         what = ("nothing (an empty file?)" if data is None else
@@ -152,11 +155,13 @@ def _build(
     points = tuple(entry.point for entry in entries)
     names = tuple(p.name for p in points)
     positions = np.stack([p.at for p in points]) if points else np.zeros((0, 3))
-    cost_kind, cost = parse_cost(root.at("cost"), names, positions, base_dir, limits)
+    cost_kind, cost, arm_cost = parse_cost(root.at("cost"), names, positions, base_dir, limits)
     search = parse_search(root.at("search"), names)
-    program = parse_program(root.at("program"))
+    program = parse_program(root.at("program"), names=names)
     check = parse_check(root.at("check"))
     arm = parse_arm(root)
+    _check_arm_needs(root, arm, arm_cost, program)
+    arm_links = parse_arm_links(root, arm is not None, tuple(z.name for z in zones if z is not None))
     check_reach(entries, arm, program.orientation)
     problems.raise_if_any()
     return Scene(
@@ -173,7 +178,29 @@ def _build(
         source=source,
         lines=problems.lines,
         arm=arm,
+        arm_cost=arm_cost,
+        arm_links=arm_links,
+        warnings=tuple(problems.warnings),
     )
+
+
+def _check_arm_needs(root: Field, arm, arm_cost, program) -> None:
+    """What an arm's scene needs beyond its own sections (and what a scene without one may not ask)."""
+    has_arm = not root.at("arm").missing  # a bad arm is reported already: no second message
+    if arm_cost is not None and not has_arm:
+        root.at("cost").report(f"{arm_cost.kind} is a cost of the arm's motion: it needs an arm: section")
+    if arm is None:
+        return
+    reasons = set(arm_blockers())
+    for item in root.at("zones").items():
+        name = item.at("name")
+        if isinstance(name.value, str) and name.value in reasons:
+            name.report(f"{name.value!r} is reserved with an arm (the graph file names blocked moves so), "
+                        "choose another name")
+    if program.speed == VMAX:
+        root.at("program").at("speed").report(
+            "vmax depends on the robot and has no value in mm/s: with an arm every move is decided at "
+            "the programmed speed, give it as a number of mm/s or a speeddata name v5 ... v7000")
 
 
 def _check_version(f: Field) -> None:
