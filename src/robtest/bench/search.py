@@ -47,7 +47,6 @@ import time
 from dataclasses import dataclass
 
 from ..errors import BenchConfigError, PathError, SolutionError, SolverError
-from . import lkh
 
 __all__ = ["METHODS", "PEERS", "FAMILIES", "BASELINE", "SearchBenchConfig", "QUICK", "run_benchmark", "report", "run_line"]
 
@@ -116,6 +115,7 @@ def run_benchmark(config: SearchBenchConfig, on_run=None, on_skip=None) -> dict:
     BenchConfigError
         An unknown method, family or peer, or a size below 2.
     """
+    from . import lkh
     from .machine import environment
 
     unknown = [m for m in config.methods if m not in METHODS]
@@ -233,6 +233,7 @@ def _timed_peer(graph, peer: str, time_limit_s: float) -> dict:
     """One peer's run in this (child) process; its path checked by the validator."""
     from ..solve import SearchOptions
     from ..solve.validate import check_path
+    from . import lkh
 
     began = time.perf_counter()
     path, stats = lkh.lkh_path(graph.cost, time_limit_s)
