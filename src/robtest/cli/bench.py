@@ -9,6 +9,7 @@ that ``robtest bench --help`` loads no solver). A new benchmark is one entry.
 from __future__ import annotations
 
 import argparse
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -179,6 +180,14 @@ def paper_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("-o", "--output", default="robtest-bench-paper",
                    help="folder for runs.json, tables and plot; an existing one is resumed")
     p.add_argument("--quick", action="store_true", help="sizes 10-12, 2 runs, 2 s time-out: under a minute")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("-j", "--jobs", type=whole_number(1), metavar="N",
+                       help="run the runs as campaign tasks on an embedded dask cluster of N worker "
+                            "processes (needs robtest[campaign]); default: one after the other")
+    where.add_argument("--scheduler", metavar="ADDRESS",
+                       help="run them on the existing dask cluster at ADDRESS (tcp://host:8786)")
+    p.add_argument("--retry-failed", action="store_true",
+                   help="with -j or --scheduler: run again the runs the folder's store holds as failed")
 
 
 def paper_config(args: argparse.Namespace):
@@ -197,19 +206,38 @@ def paper_config(args: argparse.Namespace):
 
 def bench_paper(args: argparse.Namespace) -> int:
     from ..bench.paper import paper_figures, run_paper, table1_markdown, table1_rows
-    from .progress import StepBar
+    from .progress import CampaignLine, StepBar
 
     config = paper_config(args)
-    bar = StepBar()
+    on_cluster = args.jobs is not None or args.scheduler is not None
+    if on_cluster:
+        from ..campaign import ClusterOptions
+        from ..campaign.engine import distributed
+
+        distributed()  # say how to install it before measuring anything
+        line = CampaignLine()
+        options = {"cluster": ClusterOptions(jobs=args.jobs, scheduler=args.scheduler),
+                   "retry_failed": args.retry_failed, "on_progress": line.update,
+                   "on_cluster": line.cluster}
+    else:
+        line = StepBar()
+        options = {"on_step": line}
     try:
-        result = run_paper(config, args.output, on_step=bar)
+        result = run_paper(config, args.output, **options)
+    except KeyboardInterrupt:
+        line.close()
+        print(f"robtest bench paper: interrupted; the runs measured are in {args.output}/, "
+              "run the same command to resume", file=sys.stderr)
+        return 130
     finally:
-        bar.close()
+        line.close()
     figures = paper_figures()
     print(table1_markdown(table1_rows(result.runs, config, figures), config, figures))
     print(f"{result.new_runs} new runs, {len(result.runs) - result.new_runs} reused; "
           f"written to {args.output}/: " + ", ".join(p.name for p in result.files))
-    return 0
+    for label, error in result.failures:
+        print(f"failed: {label}: {error}", file=sys.stderr)
+    return 1 if result.failures else 0
 
 
 # -- implicit -------------------------------------------------------------------------------
