@@ -109,3 +109,32 @@ def test_bench_paper_prints_table1_and_writes_the_folder(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "| Points |" in out and "3 new runs, 0 reused" in out
     assert (tmp_path / "out" / "runs.json").exists()
+
+
+@pytest.mark.slow
+def test_bench_paper_on_two_workers_then_resumed(tmp_path, capsys):
+    pytest.importorskip("distributed")
+    argv = ["bench", "paper", "--quick", "--sizes", "10", "--runs", "1", "-j", "2", "-o", str(tmp_path / "out")]
+    assert main(argv) == 0
+    captured = capsys.readouterr()
+    assert "| Points |" in captured.out and "3 new runs, 0 reused" in captured.out
+    assert (tmp_path / "out" / "campaign.sqlite").exists()
+    assert main(argv) == 0
+    assert "0 new runs, 3 reused" in capsys.readouterr().out
+
+
+def test_bench_paper_on_workers_without_dask_says_how_to_install_it(tmp_path, capsys, monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "distributed", None)  # as if not installed
+    assert main(["bench", "paper", "--quick", "-j", "2", "-o", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert "needs dask.distributed" in err and "pip install 'robtest[campaign]'" in err
+    assert "Traceback" not in err and not (tmp_path / "out").exists()  # nothing measured, nothing written
+
+
+def test_bench_paper_runs_on_workers_or_on_a_scheduler_not_both(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["bench", "paper", "-j", "2", "--scheduler", "tcp://127.0.0.1:8786"])
+    assert exc.value.code == 2
+    assert "not allowed with argument" in capsys.readouterr().err

@@ -12,7 +12,12 @@ import csv
 import dataclasses
 import json
 import os
+import signal
 import sqlite3
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 import pytest
 
@@ -23,6 +28,8 @@ from robtest.bench.paper.tasks import PaperRunSettings, paper_tasks, run_of
 from robtest.campaign import STORE_NAME, ResultStore
 
 pytestmark = pytest.mark.slow
+
+SRC = Path(__file__).resolve().parents[3] / "src"
 
 #: Small enough that every search proves its optimum well within its time limit.
 CONFIG = paper.PaperConfig(sizes=(10, 11), runs=2, timeout_s=2.0, cutoffs_s=(0.5, 2.0))
@@ -191,3 +198,44 @@ def test_a_crashed_or_killed_run_is_retried_and_one_that_keeps_failing_is_record
     assert non_timing(fixed.runs) == non_timing(expected.runs)
     with sqlite3.connect(tmp_path / STORE_NAME) as db:
         assert db.execute("PRAGMA integrity_check").fetchone() == ("ok",)
+
+
+def test_ctrl_c_leaves_a_consistent_store_and_runs_json_and_resumes(tmp_path):
+    """SIGINT to the whole process group, as a terminal's Ctrl-C does, then the same command again."""
+    psutil = pytest.importorskip("psutil")
+    pytest.importorskip("distributed")
+    out = tmp_path / "out"
+    # a depth-first search cannot finish 30 points: each runs its whole 2 s
+    argv = [sys.executable, "-m", "robtest", "bench", "paper", "--sizes", "30", "--runs", "4",
+            "--methods", "dfs", "--timeout", "2", "--cutoffs", "2", "-j", "2", "-o", str(out)]
+    env = {**os.environ, "PYTHONPATH": str(SRC)}
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+                            start_new_session=True)
+    try:
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and proc.poll() is None:
+            if (out / STORE_NAME).exists() and len(store_rows(out)) >= 2:
+                break
+            time.sleep(0.05)
+        assert proc.poll() is None, proc.communicate()
+        workers = psutil.Process(proc.pid).children(recursive=True)
+        os.killpg(proc.pid, signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 130, err
+    assert "interrupted" in err and "resume" in err and "Traceback" not in err
+    _, alive = psutil.wait_procs(workers, timeout=20)
+    assert not alive, f"worker processes left behind: {alive}"
+    with sqlite3.connect(out / STORE_NAME) as db:
+        assert db.execute("PRAGMA integrity_check").fetchone() == ("ok",)
+    rows = store_rows(out)
+    assert 2 <= len(rows) < 8
+    # runs.json holds exactly what the store recorded, so the serial loop resumes from it as well
+    saved = paper.load_runs(out / "runs.json")
+    assert non_timing(saved) == non_timing(run_of(r) for r in rows.values())
+    again = subprocess.run(argv, capture_output=True, text=True, env=env, timeout=180)
+    assert again.returncode == 0, again.stderr
+    assert f"{8 - len(rows)} new runs, {len(rows)} reused" in again.stdout
+    assert len(store_rows(out)) == 8
