@@ -12,13 +12,16 @@ once, up to ``max(timeout, largest cutoff)``, recording every improvement
 within ``timeout``, Fig. 7 reads the best cost within each cutoff from that
 record instead of rerunning.
 
-The work is split in three: :mod:`.record` (the configuration, one typed
-record per run, ``runs.json``), :mod:`.running` (instances, timed searches,
-resuming) and :mod:`.stats` / :mod:`.writing` (the tables from the runs
-alone, as Markdown, CSV and PNG). Timed searches run one after the other:
+The work is split in four: :mod:`.record` (the configuration, one typed
+record per run, ``runs.json``), :mod:`.measure` (one graph build, one timed
+search), :mod:`.running` (the runs one after the other, or as campaign
+tasks (:mod:`.tasks`) on a dask cluster, resuming either way) and
+:mod:`.stats` / :mod:`.writing` (the tables from the runs alone, as
+Markdown, CSV and PNG). By default timed searches run one after the other:
 CP-SAT uses every core itself, and two searches side by side on a 2-core
 machine would slow each other down; graph building takes milliseconds and
-gains nothing from parallel processes.
+gains nothing from parallel processes. On a cluster the runs go N at a
+time, for many instances and for resuming long evaluations.
 """
 
 from .record import (
