@@ -138,3 +138,9 @@ def test_bench_paper_runs_on_workers_or_on_a_scheduler_not_both(capsys):
         main(["bench", "paper", "-j", "2", "--scheduler", "tcp://127.0.0.1:8786"])
     assert exc.value.code == 2
     assert "not allowed with argument" in capsys.readouterr().err
+
+
+def test_bench_paper_retry_failed_needs_workers(tmp_path, capsys):
+    assert main(["bench", "paper", "--quick", "--retry-failed", "-o", str(tmp_path / "out")]) == 2
+    assert "--retry-failed: only with -j or --scheduler" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()

@@ -220,6 +220,10 @@ def bench_paper(args: argparse.Namespace) -> int:
                    "retry_failed": args.retry_failed, "on_progress": line.update,
                    "on_cluster": line.cluster}
     else:
+        if args.retry_failed:
+            from ..errors import BenchConfigError
+
+            raise BenchConfigError("--retry-failed: only with -j or --scheduler (the serial loop records no failures)")
         line = StepBar()
         options = {"on_step": line}
     try:
