@@ -16,12 +16,12 @@ import os
 import signal
 from pathlib import Path
 
-from robtest.bench.paper.tasks import execute
+from robtest.campaign.paper import execute
 from robtest.campaign.kinds import RunKind
 
 FOLDER_VARIABLE = "ROBTEST_TEST_PAPER_FAULTS"
 
-#: What a test puts in robtest.bench.paper.tasks.RUNNER.
+#: What a test puts in robtest.campaign.paper.RUNNER.
 RUNNER = "paper_faults:FAULTY"
 
 

@@ -15,7 +15,7 @@ record instead of rerunning.
 The work is split in four: :mod:`.record` (the configuration, one typed
 record per run, ``runs.json``), :mod:`.measure` (one graph build, one timed
 search), :mod:`.running` (the runs one after the other, or as campaign
-tasks (:mod:`.tasks`) on a dask cluster, resuming either way) and
+tasks (:mod:`robtest.campaign.paper`) on a dask cluster, resuming either way) and
 :mod:`.stats` / :mod:`.writing` (the tables from the runs alone, as
 Markdown, CSV and PNG). By default timed searches run one after the other:
 CP-SAT uses every core itself, and two searches side by side on a 2-core

@@ -9,7 +9,7 @@ configurations measured in that folder is kept too). The report's files are
 computed from the runs alone.
 
 Given a cluster (or a dask client), the runs not in ``runs.json`` become
-campaign tasks (:mod:`.tasks`) run by the campaign engine
+campaign tasks (:mod:`robtest.campaign.paper`) run by the campaign engine
 (:func:`robtest.campaign.engine.run_campaign`): each result is recorded at
 once in the folder's ``campaign.sqlite``, a run that crashed or lost its
 worker is retried and then recorded as failed, a rerun skips what the store
@@ -185,7 +185,7 @@ def _measure_on_cluster(config: PaperConfig, out: Path, kept: dict, save, cluste
     from ...campaign.kinds import FAILED
     from ...campaign.spec import DEFAULT_RETRIES, Campaign
     from ...campaign.store import STORE_NAME, ResultStore
-    from .tasks import paper_tasks, run_of
+    from ...campaign.paper import paper_tasks, run_of
 
     tasks = paper_tasks(config, skip=kept)
     report = None

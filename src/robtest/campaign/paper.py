@@ -1,4 +1,4 @@
-"""``bench paper``'s runs as campaign tasks, so that the campaign engine runs them on a cluster.
+"""``robtest bench paper``'s runs as campaign tasks, so that the engine runs them on a cluster.
 
 Contract: :func:`paper_tasks` turns every run a configuration asks for (one
 graph per instance, one search per instance and method), except those
@@ -6,7 +6,7 @@ already measured, into a :class:`~robtest.campaign.tasks.Task` keyed the way
 a campaign keys its runs: the instance's content hash, the run kind
 ``paper-<method>``, the hash of :class:`PaperRunSettings` and the robtest
 version. A worker runs it with :data:`PAPER`, which measures exactly what
-the serial loop measures (:mod:`.measure`) and hands the run back as the
+the serial loop measures (:mod:`robtest.bench.paper.measure`) and hands the run back as the
 entry of runs.json it makes (``figures["run"]`` of its outcome, so of its
 row in the store); :func:`run_of` reads it back.
 """
@@ -17,22 +17,31 @@ import functools
 import hashlib
 from dataclasses import dataclass
 
-from ... import __version__
-from ...campaign.kinds import BUILT, Outcome, RunKind
-from ...campaign.tasks import Task, content_hash, settings_json, task_key
-from .measure import instance_scene, timed_graph, timed_search, warm_up
-from .record import GRAPH_METHOD, METHODS, GraphRun, PaperConfig, Run, SearchRun, instance_seed, run_from_dict
+from .. import __version__
+from ..bench.paper.measure import instance_scene, timed_graph, timed_search, warm_up
+from ..bench.paper.record import (
+    GRAPH_METHOD,
+    METHODS,
+    GraphRun,
+    PaperConfig,
+    Run,
+    SearchRun,
+    instance_seed,
+    run_from_dict,
+)
+from .kinds import BUILT, Outcome, RunKind
+from .tasks import Task, content_hash, settings_json, task_key
 
 __all__ = ["PaperRunSettings", "PAPER", "RUNNER", "paper_tasks", "execute", "run_of"]
 
 #: ``"module:attribute"`` of the run kind the tasks carry (a test may swap in its own).
-RUNNER = "robtest.bench.paper.tasks:PAPER"
+RUNNER = "robtest.campaign.paper:PAPER"
 
 
 @dataclass(frozen=True)
 class PaperRunSettings:
     """One run of ``bench paper``: instance ``run`` at ``size`` points (its ``seed``), and
-    ``method`` (:data:`~.record.GRAPH_METHOD` for its graph) with its ``solver`` and
+    ``method`` (``ccbg`` for its graph) with its ``solver`` and
     ``time_limit_s`` (None for a graph)."""
 
     size: int
@@ -44,7 +53,7 @@ class PaperRunSettings:
 
 
 def paper_tasks(config: PaperConfig, skip=frozenset()) -> list[Task]:
-    """The tasks of ``config``'s runs whose :meth:`~.record.SearchRun.key` is not in ``skip``.
+    """The tasks of ``config``'s runs whose :meth:`~robtest.bench.paper.record.SearchRun.key` is not in ``skip``.
 
     In the serial loop's order: for each size and run, the graph, then each method.
     """

@@ -23,13 +23,13 @@ import pytest
 
 import paper_faults
 from robtest.bench import paper
-from robtest.bench.paper import tasks as paper_tasks_module
-from robtest.bench.paper.tasks import PaperRunSettings, paper_tasks, run_of
+from robtest.campaign import paper as paper_tasks_module
+from robtest.campaign.paper import PaperRunSettings, paper_tasks, run_of
 from robtest.campaign import STORE_NAME, ResultStore
 
 pytestmark = pytest.mark.slow
 
-SRC = Path(__file__).resolve().parents[3] / "src"
+SRC = Path(__file__).resolve().parents[2] / "src"
 
 #: Small enough that every search proves its optimum well within its time limit.
 CONFIG = paper.PaperConfig(sizes=(10, 11), runs=2, timeout_s=2.0, cutoffs_s=(0.5, 2.0))
