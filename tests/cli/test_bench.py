@@ -74,6 +74,7 @@ def test_sizes_and_cutoffs_parse():
     (("search", "--seeds", "0"), "must be >= 1, got 0"),
     (("search", "--time-limit", "0"), "must be > 0"),
     (("search", "--methods", "ours,magic"), "unknown magic; known: ours, plain-8, plain-default, dfs"),
+    (("search", "--peer", "magic"), "invalid choice: 'magic' (choose from 'lkh')"),
     (("implicit", "--points", "3"), "--points: must be >= 10, got 3"),
     (("reach", "--zones", "0"), "--zones: must be >= 1, got 0"),
 ])
@@ -89,6 +90,7 @@ def test_quick_and_explicit_configurations():
     assert cli_bench.search_config(parse("search", "--sizes", "10,20", "--seeds", "2", "--time-limit", "3",
                                          "--methods", "ours,dfs")) == search.SearchBenchConfig(
         (10, 20), 2, 3.0, ("ours", "dfs"))
+    assert cli_bench.search_config(parse("search", "--quick", "--peer", "lkh", "--peer", "lkh")).peers == ("lkh",)
     assert cli_bench.paper_config(parse("paper", "--quick")) == paper.QUICK
     assert cli_bench.paper_config(parse("paper", "--quick", "--sizes", "10", "--runs", "1")) == \
         paper.PaperConfig(sizes=(10,), runs=1, timeout_s=2.0, cutoffs_s=paper.QUICK.cutoffs_s)
@@ -109,3 +111,38 @@ def test_bench_paper_prints_table1_and_writes_the_folder(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "| Points |" in out and "3 new runs, 0 reused" in out
     assert (tmp_path / "out" / "runs.json").exists()
+
+
+@pytest.mark.slow
+def test_bench_paper_on_two_workers_then_resumed(tmp_path, capsys):
+    pytest.importorskip("distributed")
+    argv = ["bench", "paper", "--quick", "--sizes", "10", "--runs", "1", "-j", "2", "-o", str(tmp_path / "out")]
+    assert main(argv) == 0
+    captured = capsys.readouterr()
+    assert "| Points |" in captured.out and "3 new runs, 0 reused" in captured.out
+    assert (tmp_path / "out" / "campaign.sqlite").exists()
+    assert main(argv) == 0
+    assert "0 new runs, 3 reused" in capsys.readouterr().out
+
+
+def test_bench_paper_on_workers_without_dask_says_how_to_install_it(tmp_path, capsys, monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "distributed", None)  # as if not installed
+    assert main(["bench", "paper", "--quick", "-j", "2", "-o", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert "needs dask.distributed" in err and "pip install 'robtest[campaign]'" in err
+    assert "Traceback" not in err and not (tmp_path / "out").exists()  # nothing measured, nothing written
+
+
+def test_bench_paper_runs_on_workers_or_on_a_scheduler_not_both(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["bench", "paper", "-j", "2", "--scheduler", "tcp://127.0.0.1:8786"])
+    assert exc.value.code == 2
+    assert "not allowed with argument" in capsys.readouterr().err
+
+
+def test_bench_paper_retry_failed_needs_workers(tmp_path, capsys):
+    assert main(["bench", "paper", "--quick", "--retry-failed", "-o", str(tmp_path / "out")]) == 2
+    assert "--retry-failed: only with -j or --scheduler" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()

@@ -155,7 +155,7 @@ def check_contract(argv: list[str], inputs: Path) -> int:
     return status
 
 
-@pytest.mark.parametrize("command", ["graph", "plan", "simulate", "check", "random", "report"])
+@pytest.mark.parametrize("command", ["graph", "plan", "suite", "simulate", "check", "random", "report"])
 def test_every_command_line_keeps_the_exit_contract(inputs, command):
     if command == "report":
         pytest.importorskip("plotly")

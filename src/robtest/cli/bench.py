@@ -9,6 +9,7 @@ that ``robtest bench --help`` loads no solver). A new benchmark is one entry.
 from __future__ import annotations
 
 import argparse
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -127,7 +128,7 @@ def bench_reach(args: argparse.Namespace) -> int:
 
 
 def search_arguments(p: argparse.ArgumentParser) -> None:
-    from ..bench.search import FAMILIES, METHODS
+    from ..bench.search import FAMILIES, METHODS, PEERS
 
     p.add_argument("--sizes", type=sizes, metavar="N,N,...",
                    help="numbers of points (default 15,50,100,200,300,1000)")
@@ -138,6 +139,9 @@ def search_arguments(p: argparse.ArgumentParser) -> None:
                    help=f"methods among {', '.join(METHODS)} (default all)")
     p.add_argument("--families", type=names_of(tuple(FAMILIES)), metavar="F,F,...",
                    help=f"instance families among {', '.join(FAMILIES)} (default points)")
+    p.add_argument("--peer", dest="peers", action="append", choices=tuple(PEERS), metavar="NAME",
+                   help=f"also run a peer program side by side ({'; '.join(f'{k}: {v}' for k, v in PEERS.items())});"
+                        " skipped with a message when it is not installed; may be repeated")
     p.add_argument("--quick", action="store_true", help="sizes 15,50, 2 seeds, 5 s (about a minute)")
     p.add_argument("--json", metavar="FILE", help="also write every run as JSON")
 
@@ -153,6 +157,7 @@ def search_config(args: argparse.Namespace):
         time_limit_s=args.time_limit or base.time_limit_s,
         methods=args.methods or base.methods,
         families=args.families or base.families,
+        peers=tuple(dict.fromkeys(args.peers or ())),
     )
 
 
@@ -160,7 +165,8 @@ def bench_search(args: argparse.Namespace) -> int:
     from ..bench.search import report, run_benchmark, run_line
     from ..io import json_text, write_outputs
 
-    result = run_benchmark(search_config(args), on_run=lambda record: print(run_line(record), flush=True))
+    result = run_benchmark(search_config(args), on_run=lambda record: print(run_line(record), flush=True),
+                           on_skip=lambda why: print(why, flush=True))
     print(report(result))
     if args.json:
         write_outputs({args.json: json_text(result)}, force=args.force)
@@ -181,6 +187,14 @@ def paper_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("-o", "--output", default="robtest-bench-paper",
                    help="folder for runs.json, tables and plot; an existing one is resumed")
     p.add_argument("--quick", action="store_true", help="sizes 10-12, 2 runs, 2 s time-out: under a minute")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("-j", "--jobs", type=whole_number(1), metavar="N",
+                       help="run the runs as campaign tasks on an embedded dask cluster of N worker "
+                            "processes (needs robtest[campaign]); default: one after the other")
+    where.add_argument("--scheduler", metavar="ADDRESS",
+                       help="run them on the existing dask cluster at ADDRESS (tcp://host:8786)")
+    p.add_argument("--retry-failed", action="store_true",
+                   help="with -j or --scheduler: run again the runs the folder's store holds as failed")
 
 
 def paper_config(args: argparse.Namespace):
@@ -199,19 +213,42 @@ def paper_config(args: argparse.Namespace):
 
 def bench_paper(args: argparse.Namespace) -> int:
     from ..bench.paper import paper_figures, run_paper, table1_markdown, table1_rows
-    from .progress import StepBar
+    from .progress import CampaignLine, StepBar
 
     config = paper_config(args)
-    bar = StepBar()
+    on_cluster = args.jobs is not None or args.scheduler is not None
+    if on_cluster:
+        from ..campaign import ClusterOptions
+        from ..campaign.engine import distributed
+
+        distributed()  # say how to install it before measuring anything
+        line = CampaignLine()
+        options = {"cluster": ClusterOptions(jobs=args.jobs, scheduler=args.scheduler),
+                   "retry_failed": args.retry_failed, "on_progress": line.update,
+                   "on_cluster": line.cluster}
+    else:
+        if args.retry_failed:
+            from ..errors import BenchConfigError
+
+            raise BenchConfigError("--retry-failed: only with -j or --scheduler (the serial loop records no failures)")
+        line = StepBar()
+        options = {"on_step": line}
     try:
-        result = run_paper(config, args.output, on_step=bar, force=args.force)
+        result = run_paper(config, args.output, **options, force=args.force)
+    except KeyboardInterrupt:
+        line.close()
+        print(f"robtest bench paper: interrupted; the runs measured are in {args.output}/, "
+              "run the same command to resume", file=sys.stderr)
+        return 130
     finally:
-        bar.close()
+        line.close()
     figures = paper_figures()
     print(table1_markdown(table1_rows(result.runs, config, figures), config, figures))
     print(f"{result.new_runs} new runs, {len(result.runs) - result.new_runs} reused; "
           f"written to {args.output}/: " + ", ".join(p.name for p in result.files))
-    return 0
+    for label, error in result.failures:
+        print(f"failed: {label}: {error}", file=sys.stderr)
+    return 1 if result.failures else 0
 
 
 # -- implicit -------------------------------------------------------------------------------
@@ -372,6 +409,39 @@ def bench_campaign(args: argparse.Namespace) -> int:
     return 0
 
 
+# -- suite ------------------------------------------------------------------------------
+
+
+def suite_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--points", type=whole_number(3), metavar="N", help="points of the K case (default 100)")
+    p.add_argument("-k", type=whole_number(1), metavar="K", help="trajectories (default 5)")
+    p.add_argument("--time-limit", type=positive_float, metavar="S", help="the K case's suite search (default 30)")
+    p.add_argument("--cover-points", type=whole_number(3), metavar="N",
+                   help="points of the until-covered case (default 300)")
+    p.add_argument("--cover-time-limit", type=positive_float, metavar="S",
+                   help="the until-covered case's search (default 300)")
+    p.add_argument("--seed", type=int, metavar="S", help="instance seed (default 1)")
+    p.add_argument("--quick", action="store_true", help="50 and 100 points, 10 s and 30 s")
+    p.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
+
+
+def bench_suite(args: argparse.Namespace) -> int:
+    from dataclasses import replace
+
+    from ..bench.suite import QUICK, SuiteBenchConfig, measure, report
+    from ..io import json_text, write_outputs
+
+    config = QUICK if args.quick else SuiteBenchConfig()
+    changes = {"points": args.points, "k": args.k, "time_limit_s": args.time_limit,
+               "cover_points": args.cover_points, "cover_time_limit_s": args.cover_time_limit,
+               "seed": args.seed}
+    figures = measure(replace(config, **{key: v for key, v in changes.items() if v is not None}))
+    print(report(figures))
+    if args.json:
+        write_outputs({args.json: json_text(figures)})
+    return 0
+
+
 #: Benchmark name -> Benchmark, in the order ``robtest bench --help`` lists them.
 BENCHMARKS: dict[str, Benchmark] = {
     "reach": Benchmark("segment-zone tests per second of the graph build, against a per-pair loop",
@@ -392,4 +462,7 @@ BENCHMARKS: dict[str, Benchmark] = {
                           campaign_arguments, bench_campaign),
     "picture": Benchmark("the plan picture, graph picture and HTML report at 14, 300 and 1,000 points, "
                          "against everything drawn", picture_arguments, bench_picture),
+    "suite": Benchmark("test suites: 100 points, K = 5, coverage and quality against robtest plan "
+                       "run K times; 300 points until covered, the count against its lower bound",
+                       suite_arguments, bench_suite),
 }
