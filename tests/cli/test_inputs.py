@@ -69,3 +69,26 @@ def test_a_result_file_with_a_coordinate_beyond_any_cell_is_refused_at_it(tmp_pa
     assert done.returncode == 2, done.stderr
     assert f"{plan}:{line}: waypoints[2].at: coordinates must be within ±1e+06 mm" in done.stderr, done.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == ["plan.json"]
+
+
+def test_a_log_whose_first_time_is_far_away_is_refused_at_the_line_it_loses(tmp_path):
+    """Found by the fuzzer: a first time of -1e308 made every later time the same (status 3 in the
+    joint verdicts, a division by a zero period)."""
+    log = tmp_path / "log.csv"
+    rows = ["t,x,y,z", "-1e308,0,0,300"] + [f"{0.01 * k:.2f},0,0,300" for k in range(1, 5)]
+    log.write_text("\n".join(rows) + "\n")
+    done = robtest("check", PLAN, log)
+    assert done.returncode == 2, done.stderr
+    assert f"{log}:4: time 0.02 cannot be told from the time 0.01 on line 3" in done.stderr, done.stderr
+
+
+def test_a_log_position_beyond_any_cell_is_refused_at_its_line(tmp_path):
+    """Found by the fuzzer: a position of -1e308 mm gave NaN distances, and NaN no JSON report holds."""
+    log = tmp_path / "log.csv"
+    rows = ["t,x,y,z"] + [f"{0.01 * k:.2f},0,0,300" for k in range(5)]
+    rows[3] = "0.02,-1e308,0,300"
+    log.write_text("\n".join(rows) + "\n")
+    done = robtest("check", PLAN, log, "--json", tmp_path / "r.json")
+    assert done.returncode == 2, done.stderr
+    assert f"{log}:4: position [-1e+308, 0.0, 300.0] mm is beyond ±1e+06 mm" in done.stderr, done.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["log.csv"]

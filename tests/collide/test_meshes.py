@@ -104,6 +104,9 @@ BROKEN = {
     "two corners": ("p.stl", ASCII.replace("   vertex 0 1 0\n", "").encode(), 6, "needs 3 vertices, this one has 2"),
     "obj index": ("p.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 9\n", 5, "vertex index 9 is out of range"),
     "obj vertex": ("p.obj", b"v 0 0 0\nv 1 0 nan\nv 0 1 0\nf 1 2 3\n", 2, "a vertex needs 3 finite numbers"),
+    # found by the fuzzer: two numbers on a vertex line were reshaped by trimesh's output (a ValueError)
+    "obj short vertex": ("p.obj", b"v 1 2\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 2 3 4\n", None,
+                         "a triangle refers to a vertex the file does not have"),
     "obj empty": ("p.obj", b"# nothing\n", None, "holds no triangles"),
     "not text": ("p.obj", b"v 0 0 0\n\xff\xfe\n", None, "not a UTF-8 text file"),
     "nan binary": ("p.stl", _binary_stl([[[0, 0, 0], [1, 0, 0], [np.nan, 1, 0]]]), None, "vertex 3 is not 3 finite"),

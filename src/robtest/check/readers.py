@@ -53,6 +53,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import LogFormatError
+from ..tolerances import MAX_LENGTH_MM
 from .columns import (
     CHUNK_BYTES,
     Lines,
@@ -301,6 +302,12 @@ def _times(raw: np.ndarray, numbers: np.ndarray, source: str, scale: float) -> t
     # 73212.504 s keeps its milliseconds.
     times = (raw - raw[0]) * scale
     steps = np.diff(times)
+    lost = np.flatnonzero(~(steps > 0))  # a first time so far away that the rest become one
+    if lost.size or not np.isfinite(times[-1]):
+        i = int(lost[0]) + 1 if lost.size else len(times) - 1
+        raise LogFormatError(
+            f"{source}:{numbers[i]}: time {raw[i]:g} cannot be told from the time {raw[i - 1]:g} on line "
+            f"{numbers[i - 1]} counted from the first sample's {raw[0]:g}; the log's times span too much")
     median = float(np.median(steps))
     gaps = np.flatnonzero(steps > GAP_FACTOR * median)
     warnings = [
@@ -368,6 +375,11 @@ def _trace(values: dict[str, np.ndarray], numbers: np.ndarray, source: str,
         how.append(said)
         scale = LENGTH_UNITS_MM[length_unit]
         positions = values["positions"] * scale if scale != 1.0 else values["positions"]
+        far = np.flatnonzero(np.any(np.abs(positions) > MAX_LENGTH_MM, axis=1))
+        if far.size:  # as in a scene: beyond it no distance of the verdicts is a number
+            i = int(far[0])
+            raise LogFormatError(f"{source}:{numbers[i]}: position {positions[i].tolist()} mm is beyond "
+                                 f"±{MAX_LENGTH_MM:g} mm (the log read in {length_unit}); a TCP log stays inside the cell")
     joints = angle_unit = None
     if "joints" in values or rotation_vectors and "orientations" in values:
         angle_values = values.get("joints", np.empty((0, 6)))

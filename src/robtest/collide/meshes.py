@@ -180,7 +180,10 @@ def _read_obj(data: bytes) -> tuple[np.ndarray, np.ndarray]:
 def _arrays(loaded: dict) -> tuple[np.ndarray | None, np.ndarray | None]:
     if "vertices" not in loaded or "faces" not in loaded:
         return None, None
-    vertices = np.asarray(loaded["vertices"], dtype=np.float64).reshape(-1, 3)
+    vertices = np.asarray(loaded["vertices"], dtype=np.float64)
+    if vertices.size % 3:  # a vertex line with fewer than 3 numbers (trimesh keeps them flat)
+        return None, None
+    vertices = vertices.reshape(-1, 3)
     faces = np.asarray(loaded["faces"], dtype=np.int64)
     if faces.ndim != 2 or faces.shape[1] != 3:
         return None, None

@@ -234,12 +234,23 @@ def is_suite_data(data) -> bool:
 
 def is_suite_file(path: str | Path) -> bool:
     """True when the file at ``path`` parses as a suite file (False for anything else:
-    a result file, a damaged file, no file; reading it says what is wrong)."""
+    a result file, a damaged file, no file; reading it says what is wrong).
+
+    Read as every result file is (:func:`robtest.scene.files.read_file_text`): a
+    FIFO or a device is never opened for a blocking read, a file is read within
+    the size limit.
+    """
     import json
 
+    from ..scene.files import read_file_text
+    from ..scene.limits import MAX_FILE_BYTES
+
+    text, _ = read_file_text(path, MAX_FILE_BYTES)
+    if text is None:
+        return False
     try:
-        return is_suite_data(json.loads(Path(path).read_text(encoding="utf-8-sig")))
-    except (OSError, ValueError):
+        return is_suite_data(json.loads(text))
+    except (ValueError, RecursionError):
         return False
 
 
