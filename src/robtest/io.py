@@ -477,7 +477,7 @@ def check_outputs(paths: Iterable[str | Path], *, force: bool = False,
     OutputError
         Every conflict, each path named.
     """
-    targets = _targets({p: b"" for p in paths})
+    targets = _targets([(p, b"") for p in paths])  # pairs: the same path twice is seen, not merged
     _check(targets, force, _creatable(folders), [Path(p) for p in inputs], {})
 
 
@@ -546,10 +546,10 @@ def write_outputs(files: Mapping[str | Path, Content], *, force: bool = False,
     return [t.path for t in targets]
 
 
-def _targets(files: Mapping) -> list[_Target]:
+def _targets(files: Mapping | Iterable[tuple]) -> list[_Target]:
     targets: list[_Target] = []
     seen: dict[Path, str] = {}
-    for path, content in files.items():
+    for path, content in (files.items() if isinstance(files, Mapping) else files):
         p = Path(path)
         if p.name in ("", ".", "..") or p.name == MANIFEST_NAME:
             raise OutputError(f"{p}: not a file name robtest can write")

@@ -191,3 +191,13 @@ def test_a_read_only_file_system_is_named_with_status_2(tmp_path):
         assert done["status"] == 2, done["stderr"]
         assert "read-only file system" in done["stderr"] and "Traceback" not in done["stderr"]
         assert done["files"] == {}
+
+
+@pytest.mark.parametrize("args", [["graph", FIG3, "--plot", "{o}/a.out", "--npz", "{o}/a.out"],
+                                  ["graph", FIG3, "--json", "{o}/a.out", "--plot", "{o}/./a.out"],
+                                  ["plan", FIG3, "--solver", "dfs", "-q", "-o", "{o}", "--json", "{o}/plan.json"]])
+def test_one_file_named_for_two_outputs_is_refused_before_the_work(args, tmp_path):
+    """Found by the fuzzer (graph --plot X --npz X: the second entry replaced the first, status 3)."""
+    done = robtest(*[str(a).format(o=tmp_path) for a in args])
+    assert done.returncode == 2 and "named for two outputs of one command" in done.stderr, done.stderr
+    assert list(tmp_path.iterdir()) == []
