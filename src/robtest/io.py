@@ -305,8 +305,8 @@ def _fixed(texts: list[bytes]) -> np.ndarray:
     """``(len(texts), width) uint8``: each text left-aligned, padded with zero bytes."""
     import numpy as np
 
-    width = max((len(t) for t in texts), default=1)
-    return np.array(texts, dtype=f"S{max(width, 1)}").view(np.uint8).reshape(len(texts), -1)
+    table = np.array(texts, dtype=bytes) if texts else np.zeros(0, "S1")  # numpy finds the widest
+    return table.view(np.uint8).reshape(len(texts), -1)
 
 
 def _encode_rows(columns: list[np.ndarray], labels: list, start: bytes) -> bytes:

@@ -39,11 +39,6 @@ reordered).
 from __future__ import annotations
 
 import numpy as np
-from py_ikgeo_kinematics import KinematicModel as GeoModel
-from py_ikgeo_kinematics import Robot as GeoRobot
-from py_opw_kinematics import KinematicModel as OpwModel
-from py_opw_kinematics import Robot as OpwRobot
-from scipy.spatial.transform import RigidTransform, Rotation
 
 from ..errors import ArmError
 from .model import JOINTS, Arm, ArmSetup, Frame
@@ -108,6 +103,8 @@ def pose_matrices(at, orientation) -> np.ndarray:
     """
     at = np.atleast_2d(np.asarray(at, dtype=float))
     q = np.atleast_2d(np.asarray(orientation, dtype=float))
+    from scipy.spatial.transform import Rotation  # scipy.spatial takes 0.4 s: a scene without an arm skips it
+
     out = np.zeros((len(at), 4, 4))
     out[:, :3, :3] = Rotation.from_quat(q, scalar_first=True).as_matrix()
     out[:, :3, 3] = at
@@ -117,6 +114,8 @@ def pose_matrices(at, orientation) -> np.ndarray:
 
 def poses_from_matrices(matrices) -> tuple[np.ndarray, np.ndarray]:
     """``(at (n, 3), orientation (n, 4))`` of homogeneous matrices, quaternions ``w >= 0``."""
+    from scipy.spatial.transform import Rotation
+
     m = np.asarray(matrices, dtype=float).reshape(-1, 4, 4)
     q = Rotation.from_matrix(m[:, :3, :3]).as_quat(scalar_first=True, canonical=True)
     return m[:, :3, 3].copy(), q
@@ -167,6 +166,9 @@ class ArmKinematics:
         self.base_inverse = _inverse(self.base)
         self._tool_inv = _inverse(self.tool)
         if arm.opw is not None:
+            from py_opw_kinematics import KinematicModel as OpwModel  # imports scipy.spatial: only with an arm
+            from py_opw_kinematics import Robot as OpwRobot
+
             p = arm.opw
             model = OpwModel(
                 a1=p.a1, a2=p.a2, b=p.b, c1=p.c1, c2=p.c2, c3=p.c3, c4=p.c4,
@@ -220,10 +222,14 @@ class ArmKinematics:
         return self._solve(flange, _threads(len(flange)) if threads is None else threads)
 
     def _solve_opw(self, flange: np.ndarray, threads: int) -> np.ndarray:
+        from scipy.spatial.transform import RigidTransform
+
         reach = self._robot.reach(RigidTransform.from_matrix(flange), threads=threads)
         return np.asarray(reach.joints, dtype=float)
 
     def _solve_dh(self, flange: np.ndarray, threads: int) -> np.ndarray:
+        from scipy.spatial.transform import RigidTransform
+
         solver_flange = RigidTransform.from_matrix(flange @ _inverse(self._dh_flange))
         reach = self._robot.reach(solver_flange, threads=threads)
         return _slot_ur(self.arm, flange, np.asarray(reach.joints, dtype=float))
@@ -308,6 +314,9 @@ def _dh_frames(arm: Arm, joints_deg: np.ndarray) -> list[np.ndarray]:
 
 def _ikgeo_robot(arm: Arm):
     """An IK-Geo robot of a DH arm, and the DH flange in the solver's flange frame."""
+    from py_ikgeo_kinematics import KinematicModel as GeoModel
+    from py_ikgeo_kinematics import Robot as GeoRobot
+
     frames = [f[0] for f in _dh_frames(arm, np.zeros((1, JOINTS)))]
     axes = np.stack([frames[i][:3, 2] for i in range(JOINTS)], axis=1)
     origins = [frames[i][:3, 3] for i in range(JOINTS + 1)]

@@ -17,7 +17,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 __all__ = ["OpwParameters", "DhParameters", "Arm", "Margins", "Frame", "ArmSetup", "ArmCost", "JOINTS",
            "ARM_COST_KINDS"]
@@ -122,6 +121,8 @@ class Frame:
     @property
     def matrix(self) -> np.ndarray:
         """``(4, 4) float`` homogeneous transform (child frame in the parent)."""
+        from scipy.spatial.transform import Rotation  # scipy.spatial takes 0.4 s: a scene without an arm skips it
+
         out = np.eye(4)
         out[:3, :3] = Rotation.from_quat(self.orientation, scalar_first=True).as_matrix()
         out[:3, 3] = self.at

@@ -68,7 +68,6 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from ..errors import ArmError
 from .kinematics import BRANCHES, ArmKinematics, branch_bits, wrap_deg
@@ -347,6 +346,8 @@ class _Context:
 
 def _moves(ctx: _Context, start: np.ndarray, end: np.ndarray, v_tcp: float, v_ori: float,
            resolution: Resolution) -> _Moves:
+    from scipy.spatial.transform import Rotation  # scipy.spatial takes 0.4 s: a scene without an arm skips it
+
     s = ctx.kin.base_inverse @ start
     e = ctx.kin.base_inverse @ end
     a, b = s[:, :3, 3], e[:, :3, 3]
@@ -401,6 +402,8 @@ _PER_SLOT = ("q", "qd", "abs5", "abs5d", "s", "sd", "w3", "wrel")
 
 
 def _pose(mv: _Moves, move: np.ndarray, t: np.ndarray):
+    from scipy.spatial.transform import Rotation
+
     rot = mv.rot_a[move] @ Rotation.from_rotvec(t[:, None] * mv.rotvec[move]).as_matrix()
     return rot, mv.a[move] + t[:, None] * mv.delta[move]
 
