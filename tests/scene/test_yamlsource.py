@@ -124,6 +124,49 @@ def test_json_reads_as_the_json_module_reads_it(value, indent):
     assert parse_document(text, "s.json", json_text=True).data == json.loads(text)
 
 
+@given(JSON_VALUES, st.sampled_from([None, 1]), st.booleans())
+def test_json_read_by_the_json_reader_has_the_yaml_readings_data_and_lines(value, indent, ascii_only):
+    # JSON is read by Python's reader unless the YAML reading must decide; both give the same document
+    text = json.dumps({"v": value, "w": [value]}, indent=indent, ensure_ascii=ascii_only)
+    if "\\ud" in text.lower():
+        return  # UTF-16 escapes: YAML text has no such escape (the JSON reading decodes them)
+    fast = parse_document(text, "s.json", json_text=True)
+    assert fast.data == json.loads(text) and not fast.problems
+    try:
+        careful = parse_document(text, "s.json")
+    except SceneError:
+        assert dict(fast.lines) == {}  # YAML cannot read it (a control character): no lines to give
+        return
+    assert fast.data == careful.data
+    assert dict(fast.lines) == careful.lines
+
+
+@pytest.mark.parametrize("text, problem", [
+    ('{"a": 1,\n "a": 2}', "2: a: duplicate key (first on line 1)"),
+    ('{"a": [' + "[" * MAX_DEPTH + "]" * MAX_DEPTH + "]}", "collections nested deeper"),
+    ('{"a": "' + "x" * (MAX_STRING_CHARS + 1) + '"}', "beyond the limit"),
+    ('{"a": NaN}', None),  # not JSON: the YAML reading decides, as before
+])
+def test_json_that_the_json_reader_cannot_vouch_for_is_read_as_before(text, problem):
+    try:
+        doc = parse_document(text, "s.json", json_text=True)
+    except SceneError as exc:
+        assert problem is not None and problem in str(exc), exc
+        return
+    if problem is None:
+        assert doc.data == {"a": "NaN"}  # YAML's reading of the bare word
+    else:
+        assert any(problem in f"{line}: {message}" for line, message in doc.problems), doc.problems
+
+
+def test_a_large_result_files_lines_are_those_of_the_yaml_reading():
+    points = [{"name": f"p{k}", "at": [k, 2.5, -1e-7]} for k in range(3000)]
+    text = json.dumps({"robtest": 1, "waypoints": points}, indent=2)
+    doc = parse_document(text, "plan.json", json_text=True)
+    assert doc.data["waypoints"][2999]["at"] == [2999, 2.5, -1e-7]
+    assert doc.lines[("waypoints", 2, "at")] == parse_document(text, "plan.json").lines[("waypoints", 2, "at")]
+
+
 # --- anchors, aliases and merge keys ----------------------------------------------
 
 

@@ -19,6 +19,11 @@ continuous path): the log has the TCP's orientation and the joints, and
   the two says how close ``check`` is to disk speed;
 - in this process: reading the log, and judging it, separately.
 
+The commands run as an installed robtest runs: with Python's bytecode cache
+(``PYTHONDONTWRITEBYTECODE`` is cleared for them, and a first run, not
+counted, writes the cache), so that compiling robtest's sources is not
+timed as if it were part of every start.
+
 Figures are timings on a shared machine: compare them within one run.
 """
 
@@ -157,8 +162,9 @@ _MEASURE = (
 
 def _child(command: list[str]) -> tuple[float, float, int, float]:
     """Wall seconds, peak resident MB, exit status and CPU seconds of one process."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
     done = subprocess.run([sys.executable, "-c", _MEASURE, *command], capture_output=True,
-                          text=True, check=True)
+                          text=True, check=True, env=env)
     wall, peak_mb, status, stderr, cpu = json.loads(done.stdout)
     if status not in (0, 1):
         raise RuntimeError(f"{' '.join(command)} failed ({status}): {stderr}")
@@ -166,6 +172,7 @@ def _child(command: list[str]) -> tuple[float, float, int, float]:
 
 
 def _best(command: list[str], repeat: int) -> dict:
+    _child(command)  # writes the bytecode cache; not counted
     runs = [_child(command) for _ in range(max(1, repeat))]
     return {"wall_s": round(min(r[0] for r in runs), 3),
             "cpu_s": round(min(r[3] for r in runs), 3),

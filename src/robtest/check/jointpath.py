@@ -55,7 +55,6 @@ from dataclasses import dataclass, replace
 from functools import cached_property
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from ..arm.kinematics import (BRANCH_LABELS, ArmKinematics, pose_matrices, poses_from_matrices,
                               wrap_deg)
@@ -391,6 +390,8 @@ class _Poses:
     """TCP poses along the TCP ideal's path, with the orientation model of the contract."""
 
     def __init__(self, tcp: IdealTrajectory, orientations: np.ndarray):
+        from scipy.spatial.transform import Rotation  # scipy.spatial takes 0.4 s: only logs with joints
+
         self.tcp = tcp
         rotations = Rotation.from_quat(np.asarray(orientations, dtype=float), scalar_first=True)
         self.matrices = rotations.as_matrix()                        # (m, 3, 3)
@@ -400,6 +401,8 @@ class _Poses:
 
     def at(self, phase: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """``(k, 4, 4)`` TCP poses at ``tau`` in the given phases (continued beyond them)."""
+        from scipy.spatial.transform import Rotation
+
         position = self.tcp.motion_in(phase, tau, order=0)[0]
         arriving, f_in, leaving, f_out = self.tcp.move_fractions(phase, tau)
         turn = Rotation.from_rotvec(f_in[:, None] * self.world[arriving]).as_matrix()

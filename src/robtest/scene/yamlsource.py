@@ -22,13 +22,20 @@ its author meant. Merge keys (``<<``) mean what PyYAML's safe loader reads.
 
 Only libyaml's (or PyYAML's) parser is used: its events are composed here,
 without recursion, which is what lets every limit be checked as the text is
-read.
+read. JSON text (a result or suite file, 20 times faster this way) is first
+read by Python's JSON reader; when it holds nothing the YAML reading could
+read otherwise or report (a duplicate key, NaN, a number or string
+beyond the limits, nesting beyond ``max_depth``, a UTF-16 escape, invalid
+JSON), that data is the document and its lines are found only if a message
+asks for one; else the text is read as YAML, as before.
 """
 
 from __future__ import annotations
 
+import json
 import math
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import yaml
@@ -136,7 +143,7 @@ class Document:
     ----------
     data : object
         The plain data (``dict``, ``list``, ``str``, ``int``, ``float``, ``bool``, None).
-    lines : dict of tuple to int
+    lines : mapping of tuple to int
         1-based line of the value at each path (keys and indices from the root).
     problems : list of (int, str)
         Problems found while reading (duplicate keys, bad merges): the line and
@@ -144,7 +151,7 @@ class Document:
     """
 
     data: object
-    lines: dict[tuple, int] = field(default_factory=dict)
+    lines: Mapping[tuple, int] = field(default_factory=dict)
     problems: list[tuple[int, str]] = field(default_factory=list)
 
 
@@ -197,8 +204,15 @@ def parse_document(
     ({'robtest': 1, 'clearance': 10.0, 'at': [250, '1:30']}, 2)
     """
     if json_text:
+        plain = _plain_json(text, limits or DEFAULT_LIMITS)
+        if plain is not _NOT_PLAIN:
+            return Document(plain, _LinesOnDemand(text, name, limits))
         text = _SURROGATE_PAIR.sub(_astral_escape, text.replace("\t", " "))
-    what = "JSON" if json_text else "YAML"
+    return _read_document(text, name, "JSON" if json_text else "YAML", limits)
+
+
+def _read_document(text: str, name: str, what: str, limits: ReadLimits | None) -> Document:
+    """:func:`parse_document` by the YAML parser's events (``what`` names the format in messages)."""
     parser = _Parser(text)
     composer = _Composer(name, what, limits or DEFAULT_LIMITS)
     try:
@@ -217,6 +231,93 @@ def parse_document(
         parser.dispose()
     return composer.document()
 
+
+_NOT_PLAIN = object()
+
+
+class _NotPlain(Exception):
+    """JSON text the YAML reading must decide."""
+
+
+def _plain_json(text: str, limits: ReadLimits):
+    """The data of JSON ``text`` that YAML would read alike without a problem, else ``_NOT_PLAIN``."""
+    if "\\u" in text and _UTF16_ESCAPE.search(text):
+        return _NOT_PLAIN  # lone surrogates and pairs: the YAML reading says what they are
+    max_chars = limits.max_string_chars
+
+    def mapping(pairs: list) -> dict:
+        out = dict(pairs)
+        if len(out) != len(pairs):
+            raise _NotPlain  # the YAML reading reports the duplicate (a quoted "<<" never merges)
+        return out
+
+    def number(kind):
+        def read(digits: str):
+            if len(digits) > min(max_chars, _MAX_INT_DIGITS):
+                raise _NotPlain
+            return kind(digits)
+        return read
+
+    def constant(_):
+        raise _NotPlain  # NaN, Infinity: not JSON
+
+    try:
+        data = json.loads(text, object_pairs_hook=mapping, parse_int=number(int),
+                          parse_float=number(float), parse_constant=constant)
+    except (_NotPlain, ValueError, RecursionError):
+        return _NOT_PLAIN
+    return data if _within(data, limits) else _NOT_PLAIN
+
+
+def _within(data, limits: ReadLimits) -> bool:
+    """No string longer and no collection deeper than ``limits`` allow (as the YAML reading counts)."""
+    max_chars = limits.max_string_chars
+    stack = [(data, 0)]
+    while stack:
+        value, depth = stack.pop()
+        if isinstance(value, str):
+            if len(value) > max_chars:
+                return False
+        elif isinstance(value, (dict, list)):
+            if depth >= limits.max_depth:
+                return False
+            if isinstance(value, dict):
+                if any(len(key) > max_chars for key in value):
+                    return False
+                value = value.values()
+            stack.extend((item, depth + 1) for item in value if isinstance(item, (str, dict, list)))
+    return True
+
+
+class _LinesOnDemand(Mapping):
+    """The line map of JSON text read by :func:`_plain_json`, made by the YAML reading on first use."""
+
+    def __init__(self, text: str, name: str, limits: ReadLimits | None):
+        self._source = (text, name, limits)
+        self._lines: dict[tuple, int] | None = None
+
+    def _filled(self) -> dict[tuple, int]:
+        if self._lines is None:
+            text, name, limits = self._source
+            text = _SURROGATE_PAIR.sub(_astral_escape, text.replace("\t", " "))
+            try:
+                self._lines = _read_document(text, name, "JSON", limits).lines
+            except SceneError:
+                self._lines = {}  # JSON that YAML cannot read (a control character, a 1025-character key): no lines
+        return self._lines
+
+    def __getitem__(self, key):
+        return self._filled()[key]
+
+    def __iter__(self):
+        return iter(self._filled())
+
+    def __len__(self):
+        return len(self._filled())
+
+
+#: A ``\\uD800``-``\\uDFFF`` escape: half of a UTF-16 pair (or a lone one).
+_UTF16_ESCAPE = re.compile(r"\\u[dD][89a-fA-F]")
 
 #: ``\\uD83D\\uDE00`` (not after an escaped backslash): a JSON escape YAML does not read.
 _SURROGATE_PAIR = re.compile(r"(?<!\\)((?:\\\\)*)\\u(d[89ab][0-9a-f]{2})\\u(d[c-f][0-9a-f]{2})", re.IGNORECASE)

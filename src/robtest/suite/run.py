@@ -26,7 +26,6 @@ from ..graph.model import Graph
 from ..plan import Plan, _recheck_joints, _waypoints_of, check_request, path_cost
 from ..scene.model import Scene, SearchSpec, SuiteSpec
 from ..solve import SearchOptions
-from ..solve.lpbound import simple_bound
 from ..solve.validate import check_path, cost_tolerance
 from .bounds import cover_bound
 from .coverage import Coverage, coverage_of
@@ -200,6 +199,7 @@ def suite_scene(
     solution = reference.solution
     single_bound = solution.bound if solution is not None and solution.bound is not None else None
     if single_bound is None:
+        from ..solve.lpbound import simple_bound  # OR-Tools: loaded only when a search runs
         from ..solve.problem import search_problem
 
         single_bound = simple_bound(search_problem(graph, options))
