@@ -195,45 +195,79 @@ def json_chunks(data) -> Iterator[bytes]:
     """
     pending: list[bytes] = []
     size = 0
-    for piece in _pieces(data, b""):
-        pending.append(piece)
-        size += len(piece)
-        if size >= CHUNK_BYTES:
-            yield b"".join(pending)
-            pending, size = [], 0
+    for piece in _layout(data):
+        blocks = [piece] if isinstance(piece, bytes) else _rows(*piece)
+        for block in blocks:
+            pending.append(block)
+            size += len(block)
+            if size >= CHUNK_BYTES:
+                yield b"".join(pending)
+                pending, size = [], 0
     pending.append(b"\n")
     yield b"".join(pending)
 
 
-def _pieces(value, indent: bytes) -> Iterator[bytes]:
-    """The text of ``value`` at ``indent``, in the layout of the module's contract."""
-    inner = indent + b"  "
+def _layout(data) -> list:
+    """The text of ``data`` in the layout of the module's contract, as a list of pieces.
+
+    Each piece is bytes, or ``(rows, indent)`` where a :class:`Rows` is to be
+    encoded (block by block, by :func:`_rows`). Built by appending to one
+    list (three times faster than generators nested as deep as the data),
+    every scalar joined to the text before it: a bytes object from orjson
+    holds about 4 KB whatever its length, and 300,000 of them kept in a
+    list took 600 MB to write a check report of 4 MB.
+    """
+    out: list = []
+    _append(data, b"", out)
+    return out
+
+
+def _append(value, indent: bytes, out: list) -> None:
     if isinstance(value, dict):
         if not value:
-            yield b"{}"
+            out.append(b"{}")
             return
-        yield b"{"
-        first = True
+        inner = indent + b"  "
+        before = b"{\n" + inner
         for key, item in value.items():
-            yield (b"\n" if first else b",\n") + inner + _string(str(key)) + b": "
-            yield from _pieces(item, inner)
-            first = False
-        yield b"\n" + indent + b"}"
+            head = before + _string(str(key)) + b": "
+            if _is_plain(item):
+                out.append(head + _scalar(item))
+            else:
+                out.append(head)
+                _append(item, inner, out)
+            before = b",\n" + inner
+        out.append(b"\n" + indent + b"}")
     elif isinstance(value, Rows):
-        yield from _rows(value, indent)
+        out.append((value, indent))
     elif _is_array(value):
-        yield from _pieces(value.tolist(), indent)
+        _append(value.tolist(), indent, out)
     elif isinstance(value, (list, tuple)):
-        if all(not isinstance(v, (dict, list, tuple, Rows)) and not _is_array(v) for v in value):
-            yield b"[" + b", ".join(map(_scalar, value)) + b"]"
+        if all(_is_plain(v) for v in value):
+            out.append(b"[" + b", ".join(map(_scalar, value)) + b"]")
             return
-        yield b"["
-        for k, item in enumerate(value):
-            yield (b"\n" if k == 0 else b",\n") + inner
-            yield from _pieces(item, inner)
-        yield b"\n" + indent + b"]"
+        inner = indent + b"  "
+        before = b"[\n" + inner
+        for item in value:
+            if _is_plain(item):
+                out.append(before + _scalar(item))
+            else:
+                out.append(before)
+                _append(item, inner, out)
+            before = b",\n" + inner
+        out.append(b"\n" + indent + b"]")
     else:
-        yield _scalar(value)
+        out.append(_scalar(value))
+
+
+#: Types written by :func:`_scalar` alone, found without an ``isinstance`` chain.
+_PLAIN = frozenset((str, int, float, bool, type(None)))
+
+
+def _is_plain(value) -> bool:
+    """True for a value written on its own (no dict, list, tuple, :class:`Rows` or array)."""
+    return type(value) in _PLAIN or (not isinstance(value, (dict, list, tuple, Rows))
+                                     and not _is_array(value))
 
 
 _NUMPY = orjson.OPT_SERIALIZE_NUMPY
@@ -280,7 +314,8 @@ def _rows(rows: Rows, indent: bytes) -> Iterator[bytes]:
     tables: dict[int, np.ndarray] = {}  # a table of texts used by two columns is encoded once
     for texts in rows.columns:
         if texts is not None and id(texts) not in tables:
-            tables[id(texts)] = _fixed([_string(t) for t in texts])
+            # copied: orjson's bytes hold about 4 KB each (80 MB for 20,000 names)
+            tables[id(texts)] = _fixed([bytes(memoryview(_string(t))) for t in texts])
     labels = [None if texts is None else tables[id(texts)] for texts in rows.columns]
     start = b",\n" + indent + b"  ["
     first = True

@@ -593,7 +593,8 @@ def _waypoints(f: Field) -> tuple[Waypoint, ...]:
             continue
         name = item.at("name").text()
         at = item.at("at").vector(3)
-        if at is not None and not np.all(np.abs(at) <= MAX_LENGTH_MM):
+        at = None if at is None else at.tolist()
+        if at is not None and not all(abs(v) <= MAX_LENGTH_MM for v in at):
             # as in a scene: beyond it no timing, program or check is meaningful (ruckig fails)
             item.at("at").report(f"coordinates must be within ±{MAX_LENGTH_MM:g} mm")
             at = None
@@ -604,9 +605,8 @@ def _waypoints(f: Field) -> tuple[Waypoint, ...]:
         joints = item.at("joints").vector(6, default=None)
         config = _config(item.at("config"))
         if name is not None and at is not None:
-            waypoints.append(Waypoint(name, tuple(float(v) for v in at), orientation,
-                                      None if joints is None else tuple(float(v) for v in joints),
-                                      config))
+            waypoints.append(Waypoint(name, tuple(at), orientation,
+                                      None if joints is None else tuple(joints.tolist()), config))
     return tuple(waypoints)
 
 

@@ -320,7 +320,10 @@ def _regular_table(lines: Lines, header: int, delimiter: str | None, fields: int
     if lines.data.count(delimiter.encode(), offset) != (fields - 1) * count:
         return None
     wanted = sorted(set(indices) | {fields - 1})
-    frame = _read(lines.data, delimiter, fields, wanted, header + 1, None)
+    try:
+        frame = _read(lines.data, delimiter, fields, wanted, header + 1, None)
+    except ValueError:  # pandas' ParserError: a line has more fields (and another fewer)
+        return None
     if frame is None or len(frame) != count:
         return None
     if not all(kind in "iuf" for kind in frame.dtypes.map(lambda d: d.kind)):
@@ -394,8 +397,12 @@ def _read(data: bytes, sep: str, fields: int, usecols: list[int], skiprows, nrow
     with warnings.catch_warnings():
         # A column of numbers and text: its chunks differ in type; float() sorts them out.
         warnings.simplefilter("ignore", pd.errors.DtypeWarning)
+        # A line with more fields than the header: the lines are then looked at one by one.
+        warnings.simplefilter("ignore", pd.errors.ParserWarning)
         return pd.read_csv(
-            io.BytesIO(data), sep=sep, header=None, names=list(range(fields)), usecols=usecols,
+            # usecols of every column: a third slower than none
+            io.BytesIO(data), sep=sep, header=None, names=list(range(fields)),
+            usecols=None if len(usecols) == fields else usecols,
             skiprows=skiprows, nrows=nrows, engine="c", na_filter=False,
             quoting=csv.QUOTE_NONE, encoding="utf-8", encoding_errors="replace",
             skip_blank_lines=False, index_col=False,

@@ -539,8 +539,7 @@ def _first_approach(positions: np.ndarray, point: np.ndarray, start: int,
     first = None
     offset, size = 0, 1024
     while start + offset < len(positions):
-        gap = positions[start + offset:start + offset + size] - point
-        block = np.sqrt(np.einsum("ij,ij->i", gap, gap))
+        block = _distances(positions[start + offset:start + offset + size], point)
         parts.append(block)
         if first is None:
             inside = np.flatnonzero(block <= radius)
@@ -555,6 +554,17 @@ def _first_approach(positions: np.ndarray, point: np.ndarray, start: int,
         size *= 2
     distance = np.concatenate(parts) if parts else np.empty(0)
     return distance, first, distance.size
+
+
+def _distances(positions: np.ndarray, point: np.ndarray) -> np.ndarray:
+    """``(k,)`` distances of ``positions`` ``(k, 3)`` to ``point`` (one or one per row).
+
+    By element-wise operations only (a quarter faster than ``einsum`` on a
+    block of samples, and the same bits whichever way the samples are cut).
+    """
+    gap = positions - point
+    gap *= gap
+    return np.sqrt(gap[:, 0] + gap[:, 1] + gap[:, 2])
 
 
 def _crossing(times: np.ndarray, distance: np.ndarray, before: int, after: int,
@@ -602,58 +612,82 @@ def _find_points(ideal: IdealTrajectory, times: np.ndarray, positions: np.ndarra
     Returns one dict per point (reached, closest approach, timing samples,
     arrival and departure) and the ``(n, 2)`` pairs of :func:`_ideal_instants`.
 
-    Reaching and the closest approach are by distance to the point; the
-    samples that time it are by distance along the arriving (leaving) move
-    (:meth:`IdealTrajectory.along`), which a sideways offset does not change
-    and which the next move cannot bring nearer. Each timing sample is
-    ``(time, measure)``: ``in`` the first within the approach's least
-    measure (never below the ideal one at the point: going past it, as an
-    overshoot does, does not count) plus the arrival margin, ``out`` the
-    last within that of the departure,
-    ``in_far`` / ``out_far`` the first and last within the reach radius.
+    Reaching and the closest approach are by distance to the point, one
+    point after the other (each approach is looked for from the previous
+    point's nearest sample on); the samples that time it are then found for
+    every point at once (:func:`_timing_samples`).
     """
     cursor = 0
-    m = len(ideal.points)
-    margin = thresholds.arrival_margin_mm
-    along_at_point = ideal.arrival_along_mm.tolist()
     radii = (thresholds.reach_radius_mm + ideal.closest_mm).tolist()
     out = []
+    approaches = []  # (point, first sample, end, whether the log goes on after it)
     for k, point in enumerate(ideal.points):
-        radius = radii[k]
-        distance, first, end = _first_approach(positions, point, cursor, radius)
+        distance, first, end = _first_approach(positions, point, cursor, radii[k])
         if first is None:
             closest = float(distance.min()) if distance.size else math.inf
             out.append({"reached": False, "closest": closest})
             continue
-        stop = min(end, len(distance))
-        approach = distance[first:stop]
-        lowest = int(np.argmin(approach))
+        lowest = int(np.argmin(distance[first:end]))
         nearest = cursor + first + lowest
-        lo, hi = cursor + first, cursor + stop  # the approach's samples
-        inside = np.flatnonzero(approach <= radius)
-        found = {"reached": True, "closest": float(approach[lowest]), "nearest": nearest,
-                 "closest_s": float(times[nearest])}
-        left = end < len(distance)  # the log goes on after the approach
-        for arriving, key in ((True, "in"), (False, "out")):
-            if (arriving and k == 0) or (not arriving and (k == m - 1 or not left)):
-                continue
-            # IdealTrajectory.along, for one point: what is left of the arriving move, or
-            # how far the leaving one has gone, along its direction.
-            direction = ideal.directions[k - 1] if arriving else -ideal.directions[k]
-            measure = (point - positions[lo:hi]) @ direction
-            level = max(float(measure.min()), along_at_point[k]) + margin
-            near = np.flatnonzero(measure <= level)
-            at = int(near[0] if arriving else near[-1])
-            # Past the point already (or not yet left it): the sample on the other side
-            # of the level is the one the ideal motion passes too.
-            if measure[at] < along_at_point[k]:
-                at = max(at - 1, 0) if arriving else min(at + 1, hi - lo - 1)
-            far = int(inside[0] if arriving else inside[-1])
-            found[key] = (float(times[lo + at]), float(measure[at]))
-            found[key + "_far"] = (float(times[lo + far]), float(measure[far]))
-        out.append(found)
+        out.append({"reached": True, "closest": float(distance[first + lowest]), "nearest": nearest,
+                    "closest_s": float(times[nearest])})
+        approaches.append((k, cursor + first, cursor + end, end < len(distance)))
         cursor = nearest
+    _timing_samples(ideal, times, positions, thresholds, out, approaches)
     return out, _ideal_instants(ideal, out)
+
+
+def _timing_samples(ideal: IdealTrajectory, times: np.ndarray, positions: np.ndarray,
+                    thresholds: Thresholds, found: list[dict], approaches: list[tuple]) -> None:
+    """Set the samples that time each approach, all approaches at once.
+
+    The samples are by distance along the arriving (leaving) move
+    (:meth:`IdealTrajectory.along`), which a sideways offset does not change
+    and which the next move cannot bring nearer. Each is ``(time,
+    measure)``: ``in`` the first within the approach's least measure (never
+    below the ideal one at the point: going past it, as an overshoot does,
+    does not count) plus the arrival margin, ``out`` the last within that of
+    the departure, ``in_far`` / ``out_far`` the first and last within the
+    reach radius. The first point has no ``in``; the last, and a point whose
+    approach the log ends in, no ``out``.
+    """
+    if not approaches:
+        return
+    k, lo, hi, left = (np.array(column) for column in zip(*approaches))
+    m = len(ideal.points)
+    for arriving, key in ((True, "in"), (False, "out")):
+        use = k > 0 if arriving else (k < m - 1) & left
+        if not use.any():
+            continue
+        ks, lengths = k[use], hi[use] - lo[use]
+        starts = np.cumsum(lengths) - lengths         # each approach in the concatenation
+        ends = starts + lengths
+        seg = np.repeat(np.arange(ks.size), lengths)
+        sample = np.arange(ends[-1]) - starts[seg] + lo[use][seg]
+        point = ideal.points[ks][seg]
+        # IdealTrajectory.along: what is left of the arriving move, or how far the leaving
+        # one has gone, along its direction.
+        direction = ideal.directions[ks - 1] if arriving else -ideal.directions[ks]
+        measure = np.einsum("ij,ij->i", point - positions[sample], direction[seg])
+        at_point = ideal.arrival_along_mm[ks]
+        level = np.maximum(np.minimum.reduceat(measure, starts), at_point) + thresholds.arrival_margin_mm
+        near = np.flatnonzero(measure <= level[seg])  # every approach has one: its least measure
+        at = near[np.searchsorted(near, starts)] if arriving else near[np.searchsorted(near, ends) - 1]
+        # Past the point already (or not yet left it): the sample on the other side of the
+        # level is the one the ideal motion passes too.
+        past = measure[at] < at_point
+        at = np.where(past, np.maximum(at - 1, starts) if arriving else np.minimum(at + 1, ends - 1), at)
+        if arriving:
+            far = starts  # an approach starts within the reach radius
+        else:
+            radius = thresholds.reach_radius_mm + ideal.closest_mm[ks]
+            inside = np.flatnonzero(_distances(positions[sample], point) <= radius[seg])
+            far = np.maximum(inside[np.searchsorted(inside, ends) - 1], starts)
+        rows = zip(ks.tolist(), times[sample[at]].tolist(), measure[at].tolist(),
+                   times[sample[far]].tolist(), measure[far].tolist())
+        for point_k, t, along, t_far, along_far in rows:
+            found[point_k][key] = (t, along)
+            found[point_k][key + "_far"] = (t_far, along_far)
 
 
 def _ideal_instants(ideal: IdealTrajectory, found: list[dict]) -> np.ndarray:

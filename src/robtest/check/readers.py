@@ -290,7 +290,9 @@ def _read_groups(lines: Lines, header_no: int, source: str, delimiter: str | Non
     out, at = {}, 0
     for key, places in order:
         if places:
-            out[key] = np.column_stack(columns[at:at + len(places)])
+            group = columns[at:at + len(places)]
+            # one column (the time): a view of it, not a copy
+            out[key] = group[0][:, None] if len(group) == 1 else np.column_stack(group)
             at += len(places)
     return out, numbers
 

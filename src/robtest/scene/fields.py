@@ -258,6 +258,9 @@ class Field:
         if not isinstance(self.value, list) or len(self.value) != size:
             self.report(f"must be a list of {size} numbers, got {describe(self.value)}")
             return None
+        if all(type(v) is float and math.isfinite(v) or type(v) is int and -1e308 < v < 1e308
+               for v in self.value):  # bool is no number
+            return np.array(self.value, dtype=float)  # the usual case, at once (a plan has 100,000)
         values = [item.number() for item in self.items()]
         if any(v is None for v in values):
             return None

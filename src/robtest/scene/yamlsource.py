@@ -266,26 +266,32 @@ def _plain_json(text: str, limits: ReadLimits):
                           parse_float=number(float), parse_constant=constant)
     except (_NotPlain, ValueError, RecursionError):
         return _NOT_PLAIN
-    return data if _within(data, limits) else _NOT_PLAIN
+    return data if _within(data, limits, len(text)) else _NOT_PLAIN
 
 
-def _within(data, limits: ReadLimits) -> bool:
-    """No string longer and no collection deeper than ``limits`` allow (as the YAML reading counts)."""
+def _within(data, limits: ReadLimits, text_chars: int) -> bool:
+    """No string longer and no collection deeper than ``limits`` allow (as the YAML reading counts).
+
+    Strings are looked at only when the text (``text_chars`` long) could hold one too long.
+    """
     max_chars = limits.max_string_chars
+    strings = text_chars > max_chars
+    if not isinstance(data, (dict, list)):
+        return not (strings and isinstance(data, str) and len(data) > max_chars)
     stack = [(data, 0)]
     while stack:
         value, depth = stack.pop()
-        if isinstance(value, str):
-            if len(value) > max_chars:
+        if depth >= limits.max_depth:
+            return False
+        if isinstance(value, dict):
+            if strings and any(len(key) > max_chars for key in value):
                 return False
-        elif isinstance(value, (dict, list)):
-            if depth >= limits.max_depth:
+            value = value.values()
+        for item in value:
+            if isinstance(item, (dict, list)):
+                stack.append((item, depth + 1))
+            elif strings and isinstance(item, str) and len(item) > max_chars:
                 return False
-            if isinstance(value, dict):
-                if any(len(key) > max_chars for key in value):
-                    return False
-                value = value.values()
-            stack.extend((item, depth + 1) for item in value if isinstance(item, (str, dict, list)))
     return True
 
 
