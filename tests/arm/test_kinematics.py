@@ -65,6 +65,15 @@ def test_every_solution_within_the_limits_is_found_in_its_slot(name):
 
 
 @pytest.mark.parametrize("name", OPW_ARMS)
+def test_the_limits_that_spare_the_conditioning_change_no_joint(name):
+    # robtest gives the solver limits no branch is inside (it then skips an SVD per branch)
+    kin = ArmKinematics(arm_by_name(name), BASE, TOOL)
+    flange = kin.flange_from_tcp(kin.tcp(random_joints(kin.arm, 500, seed=4)))
+    plain = kin._robot.reach(RigidTransform.from_matrix(flange)).joints
+    assert np.array_equal(kin.solve_flange(flange), plain, equal_nan=True)
+
+
+@pytest.mark.parametrize("name", OPW_ARMS)
 def test_ik_agrees_with_ik_geo(name):
     """py-ikgeo-kinematics solves the same OPW arm by IK-Geo subproblems (another algorithm)."""
     arm = arm_by_name(name)

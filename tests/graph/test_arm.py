@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 from importlib.resources import files
 
 import numpy as np
@@ -316,8 +317,9 @@ def test_a_stop_request_ends_the_link_checks_between_batches(monkeypatch):
     monkeypatch.setattr(arm_graph, "ARCS_PER_FILTER_BATCH", 10)
     with pytest.raises(BuildStopped) as caught:
         build_graph(_cell(), arc_filters=[ArcFilter(("never",), keep_all)], stop=stop)
-    assert caught.value.what == "link checks" and len(seen) == 1
-    assert caught.value.done == seen[0] < caught.value.total
+    # one batch per core was in flight: those alone were checked, the first counted as done
+    assert caught.value.what == "link checks" and 1 <= len(seen) <= (os.cpu_count() or 1)
+    assert caught.value.done in seen and caught.value.done < caught.value.total
 
 
 def test_a_deadline_in_the_arm_stage_gives_status_unknown_with_how_long_it_needs(monkeypatch, capsys):

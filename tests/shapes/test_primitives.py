@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from robtest.errors import SceneError
@@ -109,6 +109,8 @@ def test_a_short_cylinder_blocks_the_moves_through_it():
 
 @settings(max_examples=80, deadline=None)
 @given(shapes(), st.integers(0, 2**32 - 1))
+# an axis 1e-9 off y: 1 - w_y^2 rounds to 0, and the caps' extent along y with it (found by this test)
+@example(Cylinder(np.array([0.0, -0.5, -1e-9]), np.array([0.0, 0.5, 1e-9]), 1.0), 0)
 def test_bounds_hold_the_whole_shape(shape, seed):
     low, high = kind_of(shape).bounds(shape)
     rng = np.random.default_rng(seed)

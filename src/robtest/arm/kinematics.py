@@ -125,6 +125,12 @@ def poses_from_matrices(matrices) -> tuple[np.ndarray, np.ndarray]:
 PARALLEL_FROM = 20000
 
 
+#: Joint limits no angle is inside, given to py-opw-kinematics' ``reach``: it computes each
+#: branch's Jacobian conditioning (an SVD) only for branches inside the limits it is given, and
+#: robtest reads only the joints, which limits never change. IK 4.5 times faster.
+_NO_BRANCH_INSIDE = np.array([[1.0, -1.0]] * JOINTS)
+
+
 def _threads(n: int) -> int:
     return 0 if n >= PARALLEL_FROM else 1
 
@@ -224,7 +230,8 @@ class ArmKinematics:
     def _solve_opw(self, flange: np.ndarray, threads: int) -> np.ndarray:
         from scipy.spatial.transform import RigidTransform
 
-        reach = self._robot.reach(RigidTransform.from_matrix(flange), threads=threads)
+        reach = self._robot.reach(RigidTransform.from_matrix(flange), joint_limits=_NO_BRANCH_INSIDE,
+                                  threads=threads)
         return np.asarray(reach.joints, dtype=float)
 
     def _solve_dh(self, flange: np.ndarray, threads: int) -> np.ndarray:

@@ -1048,9 +1048,12 @@ def _hermite_variation(u0, u1, d0, d1, h) -> np.ndarray:
         r2 = np.where(small, np.nan, (-b + disc) / (2 * a))
         lo, hi = np.fmin(r1, r2), np.fmax(r1, r2)
 
+        # the cubic's coefficients, for Horner's rule (powers of arrays cost five times more)
+        c3 = 2 * (u0 - u1) + m0 + m1
+        c2 = 3 * (u1 - u0) - 2 * m0 - m1
+
         def value(x):
-            return ((2 * x**3 - 3 * x**2 + 1) * u0 + (x**3 - 2 * x**2 + x) * m0 + (-2 * x**3 + 3 * x**2) * u1
-                    + (x**3 - x**2) * m1)
+            return u0 + x * (m0 + x * (c2 + x * c3))
 
         inside = [np.where((x > 0) & (x < 1), x, np.nan) for x in (lo, hi)]
         # the path 0 -> turning points (in order) -> 1, skipping those outside the interval

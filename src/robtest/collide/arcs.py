@@ -18,6 +18,7 @@ from its end). The graph wires it as ``ArcFilter(f.reasons, f)``.
 
 from __future__ import annotations
 
+import threading
 import time
 
 import numpy as np
@@ -49,7 +50,7 @@ class LinkFilter:
     model : LinkModel
     counts : (3,) int
         Paths (a move on a slot) decided free, blocked and undecided so far;
-        ``time_s`` the time spent.
+        ``time_s`` the time spent (summed over the threads that call it at once).
     """
 
     def __init__(self, scene):
@@ -64,6 +65,7 @@ class LinkFilter:
         undecided = [f"{text} (undecided at {self.model.resolution_mm:g} mm)" for text in hits]
         self.reasons = tuple(hits + undecided)
         self._index = {text: k for k, text in enumerate(self.reasons)}
+        self._lock = threading.Lock()
         self.counts = np.zeros(3, dtype=np.int64)
         self.time_s = 0.0
         self.samples = 0
@@ -104,12 +106,13 @@ class LinkFilter:
         verdict = np.array([-1 if result.status[r] == FREE else self._index[result.reason(r, self.model, names)]
                             for r in range(len(rows_move))], dtype=int)
         out = verdict[back.ravel()]
-        self.counts += (int(np.count_nonzero(result.status == FREE)),
-                        int(np.count_nonzero((result.status != FREE) & (result.status != UNDECIDED))),
-                        int(np.count_nonzero(result.status == UNDECIDED)))
-        self.samples += result.samples
-        self.tests += result.tests
-        self.time_s += time.perf_counter() - t0
+        with self._lock:  # the graph checks batches on several threads at once
+            self.counts += (int(np.count_nonzero(result.status == FREE)),
+                            int(np.count_nonzero((result.status != FREE) & (result.status != UNDECIDED))),
+                            int(np.count_nonzero(result.status == UNDECIDED)))
+            self.samples += result.samples
+            self.tests += result.tests
+            self.time_s += time.perf_counter() - t0
         return out
 
 

@@ -42,7 +42,8 @@ Time: the moves are proved :data:`MOVES_PER_BATCH` at a time (with a
 deadline, :data:`FIRST_MOVES_BATCH` first, then about a tenth of the time
 left each) and the
 filters are given :data:`ARCS_PER_FILTER_BATCH` arcs at a time (every arc
-of a move in the same batch, so a filter decides each path once); between
+of a move in the same batch, so a filter decides each path once), one
+batch per core at once; between
 batches a :class:`~.build.BuildClock` ends the build with
 :class:`~robtest.errors.BuildStopped` when its deadline has passed (or the
 rest would need far longer) or a stop was asked. The batches do not change
@@ -51,9 +52,13 @@ the graph.
 
 from __future__ import annotations
 
+import contextlib
 import math
+import os
 import time
+from collections import deque
 from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -126,7 +131,10 @@ class ArcFilter:
     """A per-arc check after the arm's decision.
 
     ``check(batch)`` returns ``(k,) int``: -1 keeps an arc, else the index in
-    ``reasons`` of why it is blocked (the graph's blocker names).
+    ``reasons`` of why it is blocked (the graph's blocker names). Batches are
+    checked on every core at once: ``check`` must be safe to call from
+    several threads, and its answer for an arc must not depend on the other
+    batches.
     """
 
     reasons: tuple[str, ...]
@@ -340,18 +348,22 @@ def build_arm_graph(scene: Scene, first: np.ndarray, zone_stats: tuple[ZoneStats
         u, v = u[order], v[order]
         began = time.perf_counter()
         size = ARCS_PER_FILTER_BATCH if filter_batch is None else filter_batch
-        for lo, hi in _move_batches(decided.pair[point[u], point[v]], size):
+
+        def check(lo: int, hi: int, f=f, u=u, v=v) -> np.ndarray:
             bu, bv = u[lo:hi], v[lo:hi]
             i, j = point[bu], point[bv]
-            k = decided.pair[i, j]
             batch = ArcBatch(scene=scene, kin=kin, graph_nodes=nodes, source=bu, target=bv, start_tcp=tcp[i],
                              end_tcp=tcp[j], start_joints=nodes.joints[bu], end_joints=nodes.joints[bv],
-                             slot=nodes.slot[bu], move=k, reverse=i > j, results=results)
-            verdict = np.asarray(f.check(batch))
-            out = verdict >= 0
-            blocked[bu[out], bv[out]] = base + verdict[out]
-            if clock is not None:
-                clock.check(hi, len(u), began, "link checks")
+                             slot=nodes.slot[bu], move=decided.pair[i, j], reverse=i > j, results=results)
+            return np.asarray(f.check(batch))
+
+        # closed on the way out: a stop waits for the batches in flight, and starts no other
+        with contextlib.closing(_in_order(check, _move_batches(decided.pair[point[u], point[v]], size))) as done:
+            for (lo, hi), verdict in done:
+                out = verdict >= 0
+                blocked[u[lo:hi][out], v[lo:hi][out]] = base + verdict[out]
+                if clock is not None:
+                    clock.check(hi, len(u), began, "link checks")
         base += len(f.reasons)
     no_cost = (blocked < 0) & np.isnan(cost)
     blocked[no_cost] = cost_code
@@ -370,6 +382,31 @@ def build_arm_graph(scene: Scene, first: np.ndarray, zone_stats: tuple[ZoneStats
         joints=nodes.joints,
         configs=nodes.config,
     )
+
+
+def _in_order(check: Callable[[int, int], np.ndarray], batches: list[tuple[int, int]]):
+    """``((lo, hi), check(lo, hi))`` for each batch in order, checked on every core.
+
+    At most one batch per core is in flight, so that a caller who stops
+    between results (a deadline, a stop request) waits for those alone.
+    """
+    workers = min(os.cpu_count() or 1, len(batches))
+    if workers <= 1:
+        yield from ((b, check(*b)) for b in batches)
+        return
+    pool = ThreadPoolExecutor(max_workers=workers)
+    try:
+        pending = deque()
+        for b in batches:
+            pending.append((b, pool.submit(check, *b)))
+            if len(pending) == workers:
+                done, future = pending.popleft()
+                yield done, future.result()
+        while pending:
+            done, future = pending.popleft()
+            yield done, future.result()
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
 
 
 def _move_batches(moves: np.ndarray, size: int) -> list[tuple[int, int]]:

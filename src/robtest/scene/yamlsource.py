@@ -235,10 +235,6 @@ def _read_document(text: str, name: str, what: str, limits: ReadLimits | None) -
 _NOT_PLAIN = object()
 
 
-class _NotPlain(Exception):
-    """JSON text the YAML reading must decide."""
-
-
 def _plain_json(text: str, limits: ReadLimits):
     """The data of JSON ``text`` that YAML would read alike without a problem, else ``_NOT_PLAIN``."""
     if "\\u" in text and _UTF16_ESCAPE.search(text):
@@ -248,23 +244,23 @@ def _plain_json(text: str, limits: ReadLimits):
     def mapping(pairs: list) -> dict:
         out = dict(pairs)
         if len(out) != len(pairs):
-            raise _NotPlain  # the YAML reading reports the duplicate (a quoted "<<" never merges)
+            raise ValueError  # the YAML reading reports the duplicate (a quoted "<<" never merges)
         return out
 
     def number(kind):
         def read(digits: str):
             if len(digits) > min(max_chars, _MAX_INT_DIGITS):
-                raise _NotPlain
+                raise ValueError
             return kind(digits)
         return read
 
     def constant(_):
-        raise _NotPlain  # NaN, Infinity: not JSON
+        raise ValueError  # NaN, Infinity: not JSON
 
     try:
         data = json.loads(text, object_pairs_hook=mapping, parse_int=number(int),
                           parse_float=number(float), parse_constant=constant)
-    except (_NotPlain, ValueError, RecursionError):
+    except (ValueError, RecursionError):  # each: the YAML reading decides
         return _NOT_PLAIN
     return data if _within(data, limits, len(text)) else _NOT_PLAIN
 

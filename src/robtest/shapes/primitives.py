@@ -264,8 +264,10 @@ def capsule_bounds(c: Capsule) -> tuple[np.ndarray, np.ndarray]:
 def cylinder_bounds(c: Cylinder) -> tuple[np.ndarray, np.ndarray]:
     """``(low, high)`` around a capped cylinder."""
     w = (c.end - c.start) / np.linalg.norm(c.end - c.start)
-    # A cap disc of radius r normal to w reaches r sqrt(1 - w_k^2) along axis k.
-    extent = c.radius * np.sqrt(np.maximum(1.0 - w * w, 0.0))
+    # A cap disc of radius r normal to w reaches r sqrt(1 - w_k^2) along axis k, written as the
+    # other two components (1 - w_k^2 rounds to 0 for an axis 1e-9 off a coordinate axis).
+    sq = w * w
+    extent = c.radius * np.sqrt(np.array([sq[1] + sq[2], sq[0] + sq[2], sq[0] + sq[1]]))
     return np.minimum(c.start, c.end) - extent, np.maximum(c.start, c.end) + extent
 
 
