@@ -245,13 +245,13 @@ def winding_limits(results: "MoveResults", move, slot, start, lower, upper, marg
     """
     move, slot = np.asarray(move), np.asarray(slot)
     start = np.asarray(start, dtype=float)
-    change = results.change[move, slot]
+    change = results.change[move, slot]  # copies: changed in place below
     exc = results.excursion[move, slot]
     if reverse is not None:
-        back = np.asarray(reverse, dtype=bool)[:, None]
+        back = np.flatnonzero(np.asarray(reverse, dtype=bool))
         # the same path from the other end: relative to the end, and the change negated
-        exc = np.where(back[..., None], exc - change[..., None], exc)
-        change = np.where(back, -change, change)
+        exc[back] -= change[back][..., None]
+        change[back] = -change[back]
     with np.errstate(invalid="ignore"):
         inside = (start + exc[..., 0] >= np.asarray(lower) + margin) & (start + exc[..., 1] <= np.asarray(upper) - margin)
     return inside, start + change

@@ -18,7 +18,8 @@ Contract: one run measures, in the same process (so under the same load):
 
 - the configuration graph (:mod:`robtest.graph.arm`) of a scene of each
   size, its points the cell's reachable ones: nodes, arcs, wall and CPU
-  seconds, the peak of the memory allocated while building (tracemalloc);
+  seconds, and the peak of the memory allocated while building
+  (tracemalloc, in a second build: tracing slows a build twofold);
 - a plan with an arm: the graph of ``plan_points`` points searched by
   CP-SAT within ``plan_time_limit`` seconds counted from the start of the
   graph's build (the plan's time contract): status, gap, seconds.
@@ -83,11 +84,13 @@ def _graph_figures(scene) -> tuple[dict, object]:
 
     from ..graph.build import build_graph
 
-    tracemalloc.start()
     t0, c0 = time.perf_counter(), time.process_time()
+    graph = build_graph(scene)
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    # the peak from a second build: tracing every allocation doubles the time of the first
+    tracemalloc.start()
     try:
-        graph = build_graph(scene)
-        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+        build_graph(scene)
         peak = tracemalloc.get_traced_memory()[1]
     finally:
         tracemalloc.stop()

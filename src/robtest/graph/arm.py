@@ -325,16 +325,14 @@ def build_arm_graph(scene: Scene, first: np.ndarray, zone_stats: tuple[ZoneStats
             k = decided.pair[i, j]
             slot = np.full(len(k), s)
             code = by_status[results.status[k, s], results.joint[k, s]]
-            followed = results.followed[k, s]
-            inside, end = winding_limits(results, k, slot, nodes.joints[u], arm.lower_deg, arm.upper_deg, margin,
-                                         reverse=i > j)
+            f = np.flatnonzero(results.followed[k, s])  # the others keep the proof's reason
+            inside, end = winding_limits(results, k[f], slot[f], nodes.joints[u[f]], arm.lower_deg, arm.upper_deg,
+                                         margin, reverse=i[f] > j[f])
             within = inside.all(axis=1)
-            code = np.where(followed & ~within, limit0 + np.argmin(inside, axis=1), code)
-            with np.errstate(invalid="ignore"):
-                lands = np.max(np.abs(nodes.joints[v] - end), axis=1) < SAME_NODE_DEG
-            arc = followed & within & lands
-            code = np.where(followed & within & ~lands, config_code, code)
-            code[arc] = -1
+            lands = np.max(np.abs(nodes.joints[v[f]] - end), axis=1) < SAME_NODE_DEG
+            code[f] = np.where(~within, limit0 + np.argmin(inside, axis=1), np.where(lands, -1, config_code))
+            arc = np.zeros(len(code), dtype=bool)
+            arc[f] = within & lands
             blocked[u, v] = code
             cost[u[arc], v[arc]] = (scene.cost[i[arc], j[arc]] if arm_cost is None else arm_cost[k[arc], s])
 
