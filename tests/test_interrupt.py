@@ -83,3 +83,26 @@ def test_the_blocks_own_error_wins_over_a_deferred_interruption():
             os.kill(os.getpid(), signal.SIGINT)
             wait_until(lambda: pending() is not None)
             raise ValueError("the block failed")
+
+
+def test_an_interruption_handled_is_forgotten_by_the_interpreter():
+    """A KeyboardInterrupt raised in code an extension runs sets CPython's "unhandled" flag; at exit
+    Python would then kill itself by SIGINT (status -2) although robtest handled it and said 130."""
+    import ctypes
+    import io
+    import sys
+
+    from robtest.interrupt import forget_unhandled_interruption
+
+    try:
+        flag = ctypes.c_int.in_dll(ctypes.pythonapi, "_Py_UnhandledKeyboardInterrupt")
+    except ValueError:
+        pytest.skip("this Python keeps the flag elsewhere")
+    saved, sys.stderr = sys.stderr, io.StringIO()  # PyRun_SimpleString prints the traceback
+    try:
+        ctypes.pythonapi.PyRun_SimpleString(b"raise KeyboardInterrupt")
+    finally:
+        sys.stderr = saved
+    assert flag.value == 1
+    forget_unhandled_interruption()
+    assert flag.value == 0

@@ -46,6 +46,7 @@ __all__ = [
     "pending",
     "interruptions_held",
     "interruption_for",
+    "forget_unhandled_interruption",
 ]
 
 #: Exit status of a command ended by a signal: 128 + the signal's number, as shells report it.
@@ -67,6 +68,22 @@ _deferrals: list[_Deferral] = []
 def interruption_for(signum: int) -> KeyboardInterrupt:
     """The exception that stands for signal ``signum`` (SIGINT or SIGTERM)."""
     return Terminated() if signum == signal.SIGTERM else KeyboardInterrupt()
+
+
+def forget_unhandled_interruption() -> None:
+    """Tell Python that the last KeyboardInterrupt was handled, so that it exits with the status given.
+
+    A KeyboardInterrupt raised while an extension module runs Python code
+    through the C API (the signal arriving while scipy imports a compiled
+    module) sets the interpreter's "unhandled KeyboardInterrupt" flag even
+    when robtest catches it later; at exit Python then kills itself with
+    SIGINT (status -2), not robtest's 130. Running any code through the same
+    API (``PyRun_SimpleString``) clears the flag: CPython resets it before
+    every such run. Found by the random-interruption test.
+    """
+    import ctypes
+
+    ctypes.pythonapi.PyRun_SimpleString(b"pass")
 
 
 def _handler(signum: int, frame) -> None:

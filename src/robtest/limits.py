@@ -41,7 +41,13 @@ __all__ = [
     "format_bytes",
     "log_rows",
     "require_disk",
+    "MAX_WORKERS",
 ]
+
+#: The most threads or processes a run may be asked for (``--workers``, ``-j``, a campaign's
+#: ``workers``): more is a slip, which the solver would meet with a crash, a cluster with a
+#: swarm of processes.
+MAX_WORKERS = 256
 
 #: Share of this machine's memory a command may plan to use by default.
 MEMORY_FRACTION = 0.5

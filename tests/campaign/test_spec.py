@@ -93,6 +93,8 @@ retries: 0
      "nightly.yaml:3: run: must be a mapping of run kinds (plan, graph) to their settings, got 'plan'"),
     ("robtest: 1\nscenes: [cells/*.yaml]\nrun:\n  plan:\n    time_limit: -1\n",
      "nightly.yaml:5: run.plan.time_limit: must be > 0, got -1"),
+    ("robtest: 1\nscenes: [cells/*.yaml]\nrun:\n  plan:\n    workers: 999999999999999999999\n",
+     "nightly.yaml:5: run.plan.workers: must be <= 256, got 999999999999999999999"),
     ("robtest: 1\nscenes: [cells/*.yaml]\nrun:\n  plan:\n    solver: cpstat\n",
      "nightly.yaml:5: run.plan.solver: unknown 'cpstat' (did you mean 'cpsat'?) (known: cpsat, dfs)"),
     ("robtest: 1\nscenes: [cells/*.yaml]\nrun:\n  plan:\n    targets: [rapid, kuka]\n",

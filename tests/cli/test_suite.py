@@ -146,6 +146,8 @@ def _status(args) -> int:
     (["--cover", "lines"], "invalid choice: 'lines'"),
     (["--start", "p99"], "search.start: no point named 'p99'"),
     (["--time-limit", "-1"], "argument --time-limit: must be > 0, got -1"),
+    # found by the fuzzer: CP-SAT's parameters refused it with a TypeError (status 3)
+    (["--workers", "999999999999999999999"], "argument --workers: must be <= 256, got 999999999999999999999"),
 ])
 def test_bad_options_exit_2_with_nothing_written(tmp_path, capsys, args, message):
     out, js = tmp_path / "out", tmp_path / "s.json"

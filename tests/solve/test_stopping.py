@@ -189,3 +189,28 @@ def test_sigint_during_cpsat_stops_it_and_keeps_the_answer():
     answer = json.loads(out.strip().splitlines()[-1])
     assert child.returncode == 0
     assert answer["interrupted"] and answer["status"] in ("feasible", "optimal")
+
+
+def _sigint_action() -> int:
+    """The address of the handler the kernel runs for SIGINT (0: the default action)."""
+    import ctypes
+
+    class Action(ctypes.Structure):
+        _fields_ = [("handler", ctypes.c_void_p), ("mask", ctypes.c_ulong * 16), ("flags", ctypes.c_int),
+                    ("restorer", ctypes.c_void_p)]
+
+    action = Action()
+    assert ctypes.CDLL(None).sigaction(signal.SIGINT, None, ctypes.byref(action)) == 0
+    return action.handler or 0
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="sigaction's layout is Linux's")
+def test_a_solve_leaves_sigint_to_the_host():
+    # CP-SAT's default puts the default action back after a solve: the next Ctrl-C killed robtest
+    previous = signal.signal(signal.SIGINT, lambda *_: None)
+    try:
+        before = _sigint_action()
+        solution = solve_cpsat(paper_graph(12, 1), SearchOptions(time_limit_s=5), PLAIN)  # CP-SAT itself
+        assert solution.path and _sigint_action() == before != 0
+    finally:
+        signal.signal(signal.SIGINT, previous)

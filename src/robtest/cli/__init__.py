@@ -32,7 +32,7 @@ from importlib import import_module
 
 from .. import __version__
 from ..errors import InternalError, RobtestError, Terminated
-from ..interrupt import EXIT_STATUS, signals_handled
+from ..interrupt import EXIT_STATUS, forget_unhandled_interruption, signals_handled
 from ..limits import MEMORY_FRACTION, memory_budget
 from .args import memory_size
 
@@ -172,15 +172,18 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     except Terminated:
         print(f"{prefix}: terminated", file=sys.stderr)
+        forget_unhandled_interruption()  # handled: the exit status is ours
         return EXIT_STATUS[15]
     except KeyboardInterrupt:
         print(f"{prefix}: interrupted", file=sys.stderr)
+        forget_unhandled_interruption()
         return EXIT_STATUS[2]
     except Exception as exc:  # the one place every escaping error is turned into a status
         signal_exc = _interruption_under(exc)
         if signal_exc is not None:
             terminated = isinstance(signal_exc, Terminated)
             print(f"{prefix}: {'terminated' if terminated else 'interrupted'}", file=sys.stderr)
+            forget_unhandled_interruption()
             return EXIT_STATUS[15 if terminated else 2]
         if debug:
             traceback.print_exc()

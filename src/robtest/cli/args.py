@@ -40,8 +40,8 @@ def non_negative_float(text: str) -> float:
     return value
 
 
-def whole_number(least: int):
-    """The type of a whole number >= ``least``."""
+def whole_number(least: int, most: int | None = None):
+    """The type of a whole number >= ``least`` (and <= ``most`` when given)."""
 
     def parse(text: str) -> int:
         try:
@@ -50,9 +50,18 @@ def whole_number(least: int):
             raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
         if value < least:
             raise argparse.ArgumentTypeError(f"must be >= {least}, got {value}")
+        if most is not None and value > most:
+            raise argparse.ArgumentTypeError(f"must be <= {most}, got {value}")
         return value
 
     return parse
+
+
+def worker_count(text: str) -> int:
+    """``--workers``, ``-j``: a whole number from 1 to :data:`robtest.limits.MAX_WORKERS`."""
+    from ..limits import MAX_WORKERS
+
+    return whole_number(1, MAX_WORKERS)(text)
 
 
 def memory_size(text: str) -> int:

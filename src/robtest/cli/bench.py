@@ -13,7 +13,7 @@ import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from .args import positive_float, whole_number
+from .args import positive_float, whole_number, worker_count
 
 DESCRIPTION = "Run a benchmark; `robtest bench NAME --help` lists its options."
 
@@ -188,7 +188,7 @@ def paper_arguments(p: argparse.ArgumentParser) -> None:
                    help="folder for runs.json, tables and plot; an existing one is resumed")
     p.add_argument("--quick", action="store_true", help="sizes 10-12, 2 runs, 2 s time-out: under a minute")
     where = p.add_mutually_exclusive_group()
-    where.add_argument("-j", "--jobs", type=whole_number(1), metavar="N",
+    where.add_argument("-j", "--jobs", type=worker_count, metavar="N",
                        help="run the runs as campaign tasks on an embedded dask cluster of N worker "
                             "processes (needs robtest[campaign]); default: one after the other")
     where.add_argument("--scheduler", metavar="ADDRESS",
@@ -384,8 +384,8 @@ def bench_collide(args: argparse.Namespace) -> int:
 
 def campaign_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scenes", type=whole_number(1), help="small cells planned (default 100)")
-    p.add_argument("--workers", type=whole_number(1), help="worker processes (default 2)")
-    p.add_argument("--solver-workers", type=whole_number(1), help="CP-SAT threads per task (default 1)")
+    p.add_argument("--workers", type=worker_count, help="worker processes (default 2)")
+    p.add_argument("--solver-workers", type=worker_count, help="CP-SAT threads per task (default 1)")
     p.add_argument("--graph-points", type=whole_number(2), help="points of the large graph (default 10000)")
     p.add_argument("--no-graph", action="store_true", help="leave the large graph out")
     p.add_argument("--quick", action="store_true", help="20 cells and a 2,000-point graph")

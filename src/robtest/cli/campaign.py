@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .args import whole_number
+from .args import worker_count
 
 DESCRIPTION = (
     "Run every scene x arm x run of CAMPAIGN as a task on dask.distributed (an embedded "
@@ -18,7 +18,7 @@ DESCRIPTION = (
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("campaign", metavar="CAMPAIGN", help="campaign file (YAML or JSON)")
     where = p.add_mutually_exclusive_group()
-    where.add_argument("-j", "--jobs", type=whole_number(1), metavar="N",
+    where.add_argument("-j", "--jobs", type=worker_count, metavar="N",
                        help="worker processes of the embedded cluster, one task each (default: one per core)")
     where.add_argument("--scheduler", metavar="ADDRESS",
                        help="run on the existing dask cluster at ADDRESS (tcp://host:8786) instead")

@@ -6,7 +6,7 @@ import argparse
 import time
 from pathlib import Path
 
-from .args import whole_number
+from .args import worker_count
 
 DESCRIPTION = (
     "Decide every straight move between two points of SCENE (inside the workspace, "
@@ -23,7 +23,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="write the graph as a columnar file (numpy .npz), built in row ranges "
                         "without holding the whole graph in memory")
     where = p.add_mutually_exclusive_group()
-    where.add_argument("-j", "--jobs", type=whole_number(1), metavar="N",
+    where.add_argument("-j", "--jobs", type=worker_count, metavar="N",
                        help="with --npz: build the ranges as tasks on an embedded dask cluster of N "
                             "processes (needs robtest[campaign])")
     where.add_argument("--scheduler", metavar="ADDRESS",

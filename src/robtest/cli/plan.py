@@ -13,7 +13,7 @@ from pathlib import Path
 from ..emit import DEFAULT_TARGETS, EMITTERS, default_targets
 from ..emit.options import LABEL_CHOICES, MOVE_CHOICES, REPORT_NAME
 from ..solve import SOLVERS
-from .args import non_negative_float, positive_float, whole_number
+from .args import non_negative_float, positive_float, whole_number, worker_count
 
 DESCRIPTION = (
     "Build the reachability graph of SCENE and find the trajectory of maximum cost "
@@ -48,7 +48,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--min-cost", type=non_negative_float, metavar="C", help="nothing cheaper is wanted")
     p.add_argument("--max-visits", type=whole_number(1), metavar="K", help="visits allowed per point (1: loop-free)")
     p.add_argument("--solver", choices=sorted(SOLVERS), default="cpsat", help="search method (default cpsat)")
-    p.add_argument("--workers", type=whole_number(1), metavar="N", help="solver threads (default: what measures best)")
+    p.add_argument("--workers", type=worker_count, metavar="N", help="solver threads (default: what measures best)")
     p.add_argument("--deterministic", action="store_true", help="same input, same output byte for byte")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress line and no summary")
 

@@ -11,7 +11,7 @@ import sys
 
 from ..emit import DEFAULT_TARGETS, EMITTERS, default_targets
 from ..scene.suite import COVER_KINDS, MAX_TRAJECTORIES
-from .args import non_negative_float, positive_float, whole_number
+from .args import non_negative_float, positive_float, whole_number, worker_count
 from .plan import SUMMARY_PATH_POINTS, targets
 
 DESCRIPTION = (
@@ -90,7 +90,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--min-cost", type=non_negative_float, metavar="C", help="nothing cheaper is wanted")
     p.add_argument("--max-visits", type=whole_number(1), metavar="K",
                    help="visits allowed per point (1: loop-free)")
-    p.add_argument("--workers", type=whole_number(1), metavar="N", help="CP-SAT threads")
+    p.add_argument("--workers", type=worker_count, metavar="N", help="CP-SAT threads")
     p.add_argument("--deterministic", action="store_true", help="same input, same output byte for byte")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress line and no summary")
 

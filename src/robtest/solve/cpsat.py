@@ -56,7 +56,7 @@ from .lns import Neighbourhoods, relink
 from .lpbound import LpBound, lp_bound, simple_bound
 from .model import DETERMINISTIC_GRACE, Progress, SearchOptions, Solution
 from .problem import Problem, search_problem
-from .stopping import call_watching, requested
+from .stopping import call_watching, cp_solver, requested
 from .validate import cost_tolerance
 
 __all__ = ["DEFAULT_WORKERS", "CpsatTuning", "OURS", "PLAIN", "solve_cpsat"]
@@ -744,7 +744,7 @@ class _Search:
             self.work_s += load_s
         model, arc_vars, arc_nodes, max_moves = built
         widen = 0.5 * max_moves * COST_SCALE
-        solver = cp_model.CpSolver()
+        solver = cp_solver()
         p = solver.parameters
         tuning = self.tuning
         workers = tuning.reduced_workers if reduced else tuning.workers
@@ -767,9 +767,6 @@ class _Search:
             p.interleave_search = True
         else:
             p.max_time_in_seconds = seconds
-        if opts.stop is not None:
-            # The caller's signal handler sets ``stop``; CP-SAT must not take SIGINT.
-            p.catch_sigint_signal = False
         callback = _Progress(self, widen) if opts.on_progress is not None else None
         t = time.perf_counter()
         status = call_watching(lambda: solver.solve(model, callback), opts.stop, solver.stop_search)

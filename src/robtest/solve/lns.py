@@ -34,7 +34,7 @@ import numpy as np
 from ortools.sat.python import cp_model
 
 from ..tolerances import COST_SCALE, MIN_GAIN
-from .stopping import call_watching
+from .stopping import call_watching, cp_solver
 
 __all__ = ["relink", "Neighbourhoods"]
 
@@ -273,7 +273,7 @@ def relink(
                 model.add_hint(rev, False)
     for k, (_, _, not_used) in enumerate(loops):
         model.add_hint(not_used, ends[first_optional + k] not in free_set)
-    solver = cp_model.CpSolver()
+    solver = cp_solver()
     p = solver.parameters
     p.num_workers = 1
     p.linearization_level = 2  # measured 3x more neighbourhoods per second than the default
@@ -281,8 +281,6 @@ def relink(
     p.max_time_in_seconds = max(time_limit_s, 0.01)
     if deterministic_units is not None:
         p.max_deterministic_time = deterministic_units
-    if stop is not None:
-        p.catch_sigint_signal = False
     began = time.perf_counter()
     status = call_watching(lambda: solver.solve(model), stop, solver.stop_search)
     if stats is not None:

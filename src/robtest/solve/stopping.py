@@ -6,7 +6,8 @@ in a worker thread while the calling thread waits in short, interruptible
 steps: a Python signal handler (which only ever runs in the main thread)
 can then set the stop event during the call, and the native solver is asked
 to stop at once through its own ``interrupt`` function. The call's result,
-or its exception, comes back to the caller.
+or its exception, comes back to the caller. :func:`cp_solver` makes every
+CP-SAT solver robtest uses, one that leaves the signals alone.
 """
 
 from __future__ import annotations
@@ -14,10 +15,26 @@ from __future__ import annotations
 from concurrent.futures import ThreadPoolExecutor, wait
 from typing import Any, Callable
 
-__all__ = ["requested", "call_watching", "POLL_S"]
+__all__ = ["requested", "call_watching", "cp_solver", "POLL_S"]
 
 #: Seconds between two looks at the stop event while a native call runs.
 POLL_S = 0.02
+
+
+def cp_solver():
+    """A CP-SAT solver that leaves SIGINT to its host (``catch_sigint_signal`` off).
+
+    With CP-SAT's default, a solve takes SIGINT and, when it ends, puts the
+    system's default action back in place (measured with OR-Tools 9.15),
+    whatever handler Python had: the next Ctrl-C then killed robtest (status
+    -2, found by the random-interruption test) instead of reaching its
+    handler. robtest stops a solve itself (:func:`call_watching`).
+    """
+    from ortools.sat.python import cp_model
+
+    solver = cp_model.CpSolver()
+    solver.parameters.catch_sigint_signal = False
+    return solver
 
 
 def requested(stop) -> bool:

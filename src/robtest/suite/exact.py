@@ -33,7 +33,7 @@ from ortools.sat.python import cp_model
 
 from ..solve.cpsat import DEFAULT_WORKERS
 from ..solve.problem import Problem
-from ..solve.stopping import call_watching
+from ..solve.stopping import call_watching, cp_solver
 from ..tolerances import COST_SCALE
 from .coverage import Coverage
 
@@ -175,7 +175,7 @@ def exact_suite(problem: Problem, cover: Coverage, k: int, threshold: float, hin
     model.maximize(sum(objective))
 
     _hint(model, hint, ai_l, aj_l, arc_lits, used_lits, empty_lits, depot, m)
-    solver = cp_model.CpSolver()
+    solver = cp_solver()
     params = solver.parameters
     params.max_time_in_seconds = max(time_limit_s, 0.01)
     if deterministic:
