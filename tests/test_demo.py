@@ -119,3 +119,18 @@ def test_check_step_shows_the_failing_moves():
     log, picture, junit = (run.files[name] for name in DEMO_CHECK_FILES)
     assert log.startswith("t,x,y,z\n") and picture[:8] == b"\x89PNG\r\n\x1a\n"
     assert 'failures="2"' in junit
+
+
+def test_the_readmes_worked_example_is_what_the_demo_says(demo):
+    import re
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    block = next(m.group(1) for m in re.finditer(r"```text\n(.*?)```", readme, re.S)
+                 if m.group(1).startswith("scene      cell:"))
+
+    def untimed(text: str) -> str:  # the search's time varies
+        return re.sub(r"in \d+\.\d+ s", "in T s", text)
+
+    said = [untimed(line) for line in demo[2]]
+    for line in block.splitlines():
+        assert untimed(line) in said, line
