@@ -230,12 +230,7 @@ def _append(value, indent: bytes, out: list) -> None:
         inner = indent + b"  "
         before = b"{\n" + inner
         for key, item in value.items():
-            head = before + _string(str(key)) + b": "
-            if _is_plain(item):
-                out.append(head + _scalar(item))
-            else:
-                out.append(head)
-                _append(item, inner, out)
+            _member(before + _string(str(key)) + b": ", item, inner, out)
             before = b",\n" + inner
         out.append(b"\n" + indent + b"}")
     elif isinstance(value, Rows):
@@ -249,15 +244,20 @@ def _append(value, indent: bytes, out: list) -> None:
         inner = indent + b"  "
         before = b"[\n" + inner
         for item in value:
-            if _is_plain(item):
-                out.append(before + _scalar(item))
-            else:
-                out.append(before)
-                _append(item, inner, out)
+            _member(before, item, inner, out)
             before = b",\n" + inner
         out.append(b"\n" + indent + b"]")
     else:
         out.append(_scalar(value))
+
+
+def _member(head: bytes, item, inner: bytes, out: list) -> None:
+    """``head``, then ``item`` at ``inner``: one piece when the item is plain."""
+    if _is_plain(item):
+        out.append(head + _scalar(item))
+    else:
+        out.append(head)
+        _append(item, inner, out)
 
 
 #: Types written by :func:`_scalar` alone, found without an ``isinstance`` chain.
