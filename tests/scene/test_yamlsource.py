@@ -130,6 +130,8 @@ def test_json_read_by_the_json_reader_has_the_yaml_readings_data_and_lines(value
     text = json.dumps({"v": value, "w": [value]}, indent=indent, ensure_ascii=ascii_only)
     if "\\ud" in text.lower():
         return  # UTF-16 escapes: YAML text has no such escape (the JSON reading decodes them)
+    if any(c in text for c in "\x85\u2028\u2029"):
+        return  # YAML's line breaks, folded to a space in a quoted string: the JSON reading keeps them
     fast = parse_document(text, "s.json", json_text=True)
     assert fast.data == json.loads(text) and not fast.problems
     try:

@@ -134,15 +134,6 @@ _PLAN_KEYS = ("time_limit", "solver", "workers", "deterministic", "start", "end"
               "min_cost", "max_visits", "targets", "trace")
 
 
-def _workers(f: Field) -> int | None:
-    """A solver's thread count, 1 to :data:`~robtest.limits.MAX_WORKERS`, or None when absent."""
-    value = f.integer(minimum=1, default=None)
-    if value is not None and value > MAX_WORKERS:
-        f.report(f"must be <= {MAX_WORKERS}, got {value}")
-        return None
-    return value
-
-
 def parse_plan(f: Field) -> PlanSettings | None:
     """The settings of ``run: {plan: ...}``, or None after reporting problems."""
     if not _settings_field(f, _PLAN_KEYS):
@@ -153,7 +144,7 @@ def parse_plan(f: Field) -> PlanSettings | None:
     values = {
         "time_limit_s": f.at("time_limit").number(above=0, default=None),
         "solver": _choice(f.at("solver"), SOLVERS, "cpsat"),
-        "workers": _workers(f.at("workers")),
+        "workers": f.at("workers").integer(minimum=1, maximum=MAX_WORKERS, default=None),
         "deterministic": _flag(f.at("deterministic"), False),
         "start": f.at("start").text(default=None),
         "end": f.at("end").text(default=None),

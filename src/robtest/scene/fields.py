@@ -223,8 +223,8 @@ class Field:
             return None
         return value
 
-    def integer(self, *, minimum: int | None = None, default=MISSING):
-        """An integer (``3.0`` is accepted, ``3.5`` and ``true`` are not), ``>= minimum``."""
+    def integer(self, *, minimum: int | None = None, maximum: int | None = None, default=MISSING):
+        """An integer (``3.0`` is accepted, ``3.5`` and ``true`` are not), ``>= minimum``, ``<= maximum``."""
         if self.missing:
             return self._absent(default)
         value = self.value
@@ -235,6 +235,9 @@ class Field:
             return None
         if minimum is not None and value < minimum:
             self.report(f"must be an integer >= {minimum}, got {value}")
+            return None
+        if maximum is not None and value > maximum:
+            self.report(f"must be <= {maximum}, got {value}")
             return None
         return value
 

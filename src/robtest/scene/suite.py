@@ -40,10 +40,7 @@ def parse_suite(f: Field) -> SuiteSpec:
     default = SuiteSpec()
     if f.missing or not f.mapping(optional=SUITE_KEYS):
         return default
-    count = f.at("trajectories").integer(minimum=1, default=None)
-    if count is not None and count > MAX_TRAJECTORIES:
-        f.at("trajectories").report(f"must be <= {MAX_TRAJECTORIES}, got {count}")
-        count = None
+    count = f.at("trajectories").integer(minimum=1, maximum=MAX_TRAJECTORIES, default=None)
     until = _until_covered(f.at("until_covered"))
     if until is not None and not f.at("trajectories").missing:
         f.at("until_covered").report("give trajectories or until_covered, not both")

@@ -207,7 +207,7 @@ def parse_document(
         plain = _plain_json(text, limits or DEFAULT_LIMITS)
         if plain is not _NOT_PLAIN:
             return Document(plain, _LinesOnDemand(text, name, limits))
-        text = _SURROGATE_PAIR.sub(_astral_escape, text.replace("\t", " "))
+        text = _json_for_yaml(text)
     return _read_document(text, name, "JSON" if json_text else "YAML", limits)
 
 
@@ -230,6 +230,11 @@ def _read_document(text: str, name: str, what: str, limits: ReadLimits | None) -
     finally:
         parser.dispose()
     return composer.document()
+
+
+def _json_for_yaml(text: str) -> str:
+    """JSON text as the YAML parser reads it alike: tabs (JSON's whitespace) as spaces, UTF-16 pairs as one escape."""
+    return _SURROGATE_PAIR.sub(_astral_escape, text.replace("\t", " "))
 
 
 _NOT_PLAIN = object()
@@ -301,9 +306,8 @@ class _LinesOnDemand(Mapping):
     def _filled(self) -> dict[tuple, int]:
         if self._lines is None:
             text, name, limits = self._source
-            text = _SURROGATE_PAIR.sub(_astral_escape, text.replace("\t", " "))
             try:
-                self._lines = _read_document(text, name, "JSON", limits).lines
+                self._lines = _read_document(_json_for_yaml(text), name, "JSON", limits).lines
             except SceneError:
                 self._lines = {}  # JSON that YAML cannot read (a control character, a 1025-character key): no lines
         return self._lines

@@ -43,8 +43,9 @@ class FieldReader(Protocol):
                default: Any = ...) -> float | None:
         """A finite number, ``>= minimum`` and ``> above`` when given."""
 
-    def integer(self, *, minimum: int | None = None, default: Any = ...) -> int | None:
-        """An integer ``>= minimum``."""
+    def integer(self, *, minimum: int | None = None, maximum: int | None = None,
+                default: Any = ...) -> int | None:
+        """An integer ``>= minimum`` and ``<= maximum`` when given."""
 
     def text(self, *, default: Any = ..., nonempty: bool = True) -> str | None:
         """A string."""
