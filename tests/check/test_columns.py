@@ -137,3 +137,55 @@ def test_the_quick_path_says_what_the_line_by_line_one_says(rows):
     with pytest.MonkeyPatch.context() as patch:
         patch.setattr(columns, "_regular_table", lambda *args: None)
         assert outcome(data) == quick
+
+
+def in_parts(patch, size=64):
+    """Cut even a small file into four parts read side by side."""
+    patch.setattr(columns, "MIN_PART_BYTES", size)
+    patch.setattr(columns, "MAX_PARSE_PARTS", 4)
+    patch.setattr(columns.os, "cpu_count", lambda: 4)
+
+
+def test_a_regular_table_read_in_parts_is_the_table_read_whole(monkeypatch):
+    data = ("# a note\n\n" + big_log(3000)).encode()
+    lines = split_lines(data)
+    whole = read_table(lines, 2, ",", 4, list("txyz"), [3, 0, 1], "log")
+    in_parts(monkeypatch, size=len(data) // 8)
+    assert len(columns._cuts(data, lines.start_of(3))) == 5
+    regular = columns._regular_table(lines, 2, ",", 4, [3, 0, 1])
+    assert regular is not None  # the quick path, in four parts
+    for got, expected in zip(regular[0] + [regular[1]], whole[0] + [whole[1]]):
+        assert np.array_equal(got, expected)
+    assert whole[1].tolist() == list(range(4, 3004))
+
+
+@pytest.mark.parametrize("bad, message", [
+    ("", None),                                              # a blank line is skipped...
+    ("# pause", None),                                       # ... a comment too
+    ("1.23,4.5,6", "expected 4 fields as in the header, got 3"),
+    ("1.23,4.5,6,7,8", "expected 4 fields as in the header, got 5"),
+])
+def test_a_part_that_is_not_regular_is_read_line_by_line(monkeypatch, bad, message):
+    lines = big_log(3000).splitlines()
+    lines[2500] = bad
+    if bad == "1.23,4.5,6":
+        lines[2600] += ",9"  # the delimiters' count is right: the short line is found by its NaN
+    data = ("\n".join(lines) + "\n").encode()
+    in_parts(monkeypatch, size=len(data) // 8)
+    assert columns._regular_table(split_lines(data), 0, ",", 4, [0, 1, 2, 3]) is None
+    if message is None:
+        _, numbers = read_table(split_lines(data), 0, ",", 4, list("txyz"), [0, 1, 2, 3], "log")
+        assert len(numbers) == 2999 and 2501 not in numbers.tolist()
+    else:
+        with pytest.raises(LogFormatError, match=f"^log:2501: {message}$"):
+            read_table(split_lines(data), 0, ",", 4, list("txyz"), [0, 1, 2, 3], "log")
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(row, min_size=1, max_size=40))
+def test_the_quick_path_in_parts_says_what_it_says_whole(rows):
+    data = ("t,x,y\n" + "\n".join(rows) + "\n").encode()
+    whole = outcome(data)
+    with pytest.MonkeyPatch.context() as patch:
+        in_parts(patch, size=16)
+        assert outcome(data) == whole

@@ -26,8 +26,10 @@ from __future__ import annotations
 import csv
 import io
 import math
-import re
+import os
 import warnings
+from concurrent.futures import ThreadPoolExecutor
+from contextlib import contextmanager
 from functools import cached_property
 
 import numpy as np
@@ -39,6 +41,10 @@ __all__ = ["Lines", "split_lines", "read_table", "parse_rows", "field_counts", "
 
 #: Bytes scanned at once when counting fields: bounds the temporary masks.
 CHUNK_BYTES = 1 << 24
+#: A regular table is parsed in parts side by side, one per core, up to this many...
+MAX_PARSE_PARTS = 4
+#: ... each of at least this many bytes.
+MIN_PART_BYTES = 1 << 22
 #: What :meth:`str.split` without arguments splits on, as bytes.
 _SPACE = np.zeros(256, dtype=bool)
 _SPACE[[9, 10, 11, 12, 13, 28, 29, 30, 31, 32]] = True
@@ -46,8 +52,6 @@ _SPACE[[9, 10, 11, 12, 13, 28, 29, 30, 31, 32]] = True
 _STAND_IN = b"\x1f"
 #: Lines looked at from the file's start for its header, before a pass over all.
 HEAD_LINES = 200
-#: A line break followed by what may start a skipped line (a blank, a '#', another break).
-_SKIPPED_AFTER_BREAK = re.compile(rb"\n[\t\n\x0b\x0c\x1c-\x1f #]")
 
 
 class Lines:
@@ -136,23 +140,14 @@ class Lines:
         rows = np.flatnonzero(~self.skipped)
         return int(rows[0]) if rows.size else None
 
-    def nothing_skipped_after(self, index: int) -> tuple[int, int] | None:
-        """Where line ``index + 1`` starts and how many lines follow ``index``, if none is skipped.
-
-        None when a line after ``index`` is blank or a comment (or may be),
-        found by one search over the bytes, not a look at every line.
-        """
+    def start_of(self, index: int) -> int | None:
+        """Where line ``index`` (0-based) starts, found from the file's start (None: no such line)."""
         offset = 0
-        for _ in range(index + 1):
+        for _ in range(index):
             offset = self.data.find(b"\n", offset) + 1
             if offset == 0:
                 return None
-        data = self.data
-        # Searched in place: a slice of a large file would be a copy of it.
-        if offset >= len(data) or _SKIPPED_AFTER_BREAK.search(data, offset - 1):
-            return None
-        breaks = data.count(b"\n", offset)
-        return offset, breaks if data.endswith(b"\n") else breaks + 1
+        return offset
 
 
 def split_lines(data: bytes) -> Lines:
@@ -304,36 +299,86 @@ def _regular_table(lines: Lines, header: int, delimiter: str | None, fields: int
                    indices: list[int]) -> tuple[np.ndarray, np.ndarray] | None:
     """The table when every line after the header is a data line with every field right.
 
-    Proved without a look at each line: no line after the header is skipped
-    (one search), the delimiter appears (fields - 1) times per line in all
-    (a count), and the last field of every line is a finite number (so no
-    line is short, and with the count none is long), every wanted one too.
-    None when any of that does not hold: then the lines are looked at one
-    by one (by numpy) to name the first bad one.
+    Proved without a look at each line, in parts side by side (one per core,
+    cut at line breaks): pandas reads as many rows as the part has lines
+    (none is lost or merged), every field it read is a finite number (so no
+    line is blank, a comment or short: a missing field is NaN, a '#' is text),
+    and the delimiter appears (fields - 1) times per row in all (so, none
+    being short, none is long). None when any of that does not hold: then the
+    lines are looked at one by one (by numpy) to name the first bad one.
     """
     if delimiter is None or delimiter.isspace() or len(delimiter.encode()) != 1:
         return None
-    found = lines.nothing_skipped_after(header)
-    if found is None:
-        return None
-    offset, count = found
-    if lines.data.count(delimiter.encode(), offset) != (fields - 1) * count:
+    offset = lines.start_of(header + 1)
+    if offset is None or offset >= len(lines.data):
         return None
     wanted = sorted(set(indices) | {fields - 1})
+    cuts = _cuts(lines.data, offset)
+
+    def part(lo: int, hi: int) -> list[np.ndarray] | None:
+        return _regular_part(lines.data, lo, hi, delimiter, fields, wanted, indices,
+                             header if lo == offset else None)
+
+    with _quiet_pandas():  # the warnings filter is global: set once, for every thread
+        if len(cuts) == 2:
+            parts = [part(offset, len(lines.data))]
+        else:
+            with ThreadPoolExecutor(max_workers=len(cuts) - 1) as pool:
+                parts = list(pool.map(part, cuts[:-1], cuts[1:]))
+    if any(p is None for p in parts):
+        return None
+    count = sum(len(p[0]) for p in parts)
+    # One part: its columns as they are (views of pandas' block, no copy), for the caller to group.
+    values = [parts[0][j] if len(parts) == 1 else np.concatenate([p[j] for p in parts])
+              for j in range(len(indices))]
+    return values, np.arange(header + 2, header + 2 + count)
+
+
+def _cuts(data: bytes, offset: int) -> list[int]:
+    """Where to cut ``data[offset:]`` into parts read side by side: at line breaks, one per core.
+
+    A small file is one part: threads would cost more than they save.
+    """
+    parts = min(os.cpu_count() or 1, MAX_PARSE_PARTS, (len(data) - offset) // MIN_PART_BYTES)
+    cuts = [offset]
+    for k in range(1, max(parts, 1)):
+        at = data.find(b"\n", offset + k * (len(data) - offset) // parts) + 1
+        if at <= cuts[-1] or at >= len(data):
+            break
+        cuts.append(at)
+    return cuts + [len(data)]
+
+
+def _regular_part(data: bytes, lo: int, hi: int, delimiter: str, fields: int,
+                  wanted: list[int], indices: list[int],
+                  header: int | None) -> list[np.ndarray] | None:
+    """The ``indices`` columns of the lines in ``data[lo:hi]``, or None when they are not regular.
+
+    Regular: as many rows as lines, every ``wanted`` field a finite number,
+    ``fields - 1`` delimiters a row. With ``header`` the part is read from the
+    file's start (``lo`` is where the line after the header starts).
+    """
+    buffer = np.frombuffer(data, dtype=np.uint8)
+    breaks = delimiters = 0
+    mark = delimiter.encode()[0]
+    for at in range(lo, hi, CHUNK_BYTES):  # numpy's counts run outside the GIL, unlike bytes'
+        block = buffer[at:min(at + CHUNK_BYTES, hi)]
+        breaks += int(np.count_nonzero(block == 10))
+        delimiters += int(np.count_nonzero(block == mark))
+    lines = breaks + (data[hi - 1] != 10)
     try:
-        frame = _read(lines.data, delimiter, fields, wanted, header + 1, None)
+        frame = _read(data[:hi] if header is not None else data[lo:hi], delimiter, fields,
+                      wanted, header=header)
     except ValueError:  # pandas' ParserError: a line has more fields (and another fewer)
         return None
-    if frame is None or len(frame) != count:
+    if (frame is None or len(frame) != lines or delimiters != (fields - 1) * lines
+            or not all(kind in "iuf" for kind in frame.dtypes.map(lambda d: d.kind))):
         return None
-    if not all(kind in "iuf" for kind in frame.dtypes.map(lambda d: d.kind)):
-        return None
-    # Each column as it is (a view of pandas' block, no copy), for the caller to group.
     values = [frame[i].to_numpy(dtype=np.float64) for i in indices]
     last = frame[fields - 1].to_numpy(float)
     if not all(np.isfinite(column).all() for column in values + [last]):
         return None
-    return values, np.arange(header + 2, header + 2 + count)
+    return values
 
 
 def parse_rows(lines: Lines, rows: np.ndarray, delimiter: str | None, fields: int,
@@ -386,27 +431,43 @@ def _parse(lines: Lines, rows: np.ndarray, delimiter: str | None, fields: int,
             sep = _STAND_IN.decode()
         else:
             sep = delimiter
-    return _read(data, sep, fields, sorted(set(indices)),
-                 np.flatnonzero(~keep[:last + 1]).tolist(), rows.size)
+    with _quiet_pandas():
+        return _read(data, sep, fields, sorted(set(indices)),
+                     skiprows=np.flatnonzero(~keep[:last + 1]).tolist(), nrows=rows.size)
 
 
-def _read(data: bytes, sep: str, fields: int, usecols: list[int], skiprows, nrows):
-    """pandas' C parser over ``data``: columns ``usecols`` of ``fields``, numbers or text."""
-    import pandas as pd  # a third of a second to import: only when a log is read
+def _read(data: bytes, sep: str, fields: int, usecols: list[int], *, header: int | None = None,
+          skiprows=None, nrows=None):
+    """pandas' C parser over ``data``: columns ``usecols`` of ``fields``, numbers or text.
+
+    ``header``: the lines before it are skipped and the data starts on the
+    line after it (a third faster than skipping as many rows); else
+    ``skiprows`` says which lines are not data. Called within
+    :func:`_quiet_pandas`.
+    """
+    import pandas as pd  # a quarter of a second to import: only when a log is read
+
+    return pd.read_csv(
+        # usecols of every column: a third slower than none
+        io.BytesIO(data), sep=sep, header=header, names=list(range(fields)),
+        usecols=None if len(usecols) == fields else usecols,
+        skiprows=skiprows, nrows=nrows, engine="c", na_filter=False,
+        quoting=csv.QUOTE_NONE, encoding="utf-8", encoding_errors="replace",
+        skip_blank_lines=False, index_col=False,
+    )
+
+
+@contextmanager
+def _quiet_pandas():
+    """pandas' warnings about what robtest looks at itself, silenced."""
+    import pandas as pd
 
     with warnings.catch_warnings():
         # A column of numbers and text: its chunks differ in type; float() sorts them out.
         warnings.simplefilter("ignore", pd.errors.DtypeWarning)
         # A line with more fields than the header: the lines are then looked at one by one.
         warnings.simplefilter("ignore", pd.errors.ParserWarning)
-        return pd.read_csv(
-            # usecols of every column: a third slower than none
-            io.BytesIO(data), sep=sep, header=None, names=list(range(fields)),
-            usecols=None if len(usecols) == fields else usecols,
-            skiprows=skiprows, nrows=nrows, engine="c", na_filter=False,
-            quoting=csv.QUOTE_NONE, encoding="utf-8", encoding_errors="replace",
-            skip_blank_lines=False, index_col=False,
-        )
+        yield
 
 
 def _python_floats(column: np.ndarray) -> np.ndarray:
