@@ -59,6 +59,7 @@ Contract:
 from __future__ import annotations
 
 import math
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 
@@ -498,20 +499,21 @@ def compare_trace(ideal: IdealTrajectory, trace: Trace, thresholds: Thresholds,
             warnings.append("the robot never leaves the start point: time counts from when "
                             "it is first there (--align start)")
     times = raw - shift
-    points = _point_verdicts(ideal, found, shift, start_arrival, thresholds, timing)
-    deviation, move = _deviation_by_move(ideal, positions, points, found)
-    slices = _by_move(move, len(ideal.points) - 1)
-    joints = trace.joints_deg[begin:] if trace.joints_deg is not None else None
-    reference = None
-    if plan_joints is not None and hasattr(ideal, "joints_at") and joints is not None:
-        reference = ideal.joints_at(ideal.arrival_s)  # where the arm passes nearest each point
-    checks = judge_joints(times, joints, slices, points, plan_joints, joint_model, thresholds,
-                          reference)
-    moves = _move_verdicts(ideal, points, deviation, times, slices, checks, thresholds, timing)
-    ideal_times = _retimed(times, instants, shift)
-    ideal_mm = ideal.position_at(ideal_times)
-    h = hausdorff(positions, ideal_mm)
-    distances = PathDistances(h, frechet(positions, ideal_mm, h.lower))
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        # The whole path's distances need nothing of the moves' verdicts: on another core.
+        whole_path = pool.submit(_whole_path, ideal, positions, times, instants, shift)
+        points = _point_verdicts(ideal, found, shift, start_arrival, thresholds, timing)
+        deviation, move = _deviation_by_move(ideal, positions, points, found)
+        slices = _by_move(move, len(ideal.points) - 1)
+        joints = trace.joints_deg[begin:] if trace.joints_deg is not None else None
+        reference = None
+        if plan_joints is not None and hasattr(ideal, "joints_at") and joints is not None:
+            reference = ideal.joints_at(ideal.arrival_s)  # where the arm passes nearest each point
+        checks = judge_joints(times, joints, slices, points, plan_joints, joint_model,
+                              thresholds, reference)
+        moves = _move_verdicts(ideal, points, deviation, times, slices, checks, thresholds,
+                               timing)
+        ideal_times, ideal_mm, distances = whole_path.result()
     return CheckReport(
         scene="", source=trace.source, thresholds=thresholds, align=align,
         time_shift_s=shift, points=tuple(points), moves=tuple(moves), times_s=times,
@@ -521,6 +523,15 @@ def compare_trace(ideal: IdealTrajectory, trace: Trace, thresholds: Thresholds,
         not_judged=checks.not_judged, units=trace.units, joint_model=joint_model,
         plan_joints=plan_joints, ideal_times_s=ideal_times,
     )
+
+
+def _whole_path(ideal: IdealTrajectory, positions: np.ndarray, times: np.ndarray,
+                instants: np.ndarray, shift: float):
+    """The ideal motion re-timed to the samples, its positions, and the path distances to it."""
+    ideal_times = _retimed(times, instants, shift)
+    ideal_mm = ideal.position_at(ideal_times)
+    h = hausdorff(positions, ideal_mm)
+    return ideal_times, ideal_mm, PathDistances(h, frechet(positions, ideal_mm, h.lower))
 
 
 def _first_approach(positions: np.ndarray, point: np.ndarray, start: int,
@@ -542,14 +553,17 @@ def _first_approach(positions: np.ndarray, point: np.ndarray, start: int,
         block = _distances(positions[start + offset:start + offset + size], point)
         parts.append(block)
         if first is None:
-            inside = np.flatnonzero(block <= radius)
-            if inside.size:
-                first = offset + int(inside[0])
+            inside = block <= radius
+            at = int(inside.argmax())  # the first True (a boolean argmax stops there)
+            if inside[at]:
+                first = offset + at
         if first is not None:
             local = max(first - offset, 0)
-            leaving = np.flatnonzero(block[local:] > 2.0 * radius)
-            if leaving.size:
-                return np.concatenate(parts), first, offset + local + int(leaving[0])
+            away = block[local:] > 2.0 * radius
+            at = int(away.argmax())
+            if away[at]:
+                distance = block if len(parts) == 1 else np.concatenate(parts)
+                return distance, first, offset + local + at
         offset += block.size
         size *= 2
     distance = np.concatenate(parts) if parts else np.empty(0)

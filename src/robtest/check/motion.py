@@ -208,6 +208,8 @@ class IdealTrajectory:
         """
         table = self.phases
         phase = np.asarray(phase, dtype=int)
+        if order == 0:
+            return [self._positions_in(phase, np.asarray(times_s, dtype=float))]
         dt = np.asarray(times_s, dtype=float) - table["start"][phase]
         p, v, a, jerk = (c[phase] for c in table["coef"].T)
         values = [p + dt * (v + dt * (0.5 * a + dt * (jerk / 6.0))),
@@ -229,6 +231,35 @@ class IdealTrajectory:
                       2 * (entry - 2 * point + exit_) / (span**2)[:, None]]
             for n in range(order + 1):
                 out[n][corner] = bezier[n]
+        return out
+
+    @cached_property
+    def _position_rows(self) -> np.ndarray:
+        """``(phases, 12)``: what a position in each phase needs, gathered in one take.
+
+        Start, ``p, v, a / 2, j / 6``, the stretch's start and direction (any
+        stretch's for a corner), and 1 for a corner.
+        """
+        table = self.phases
+        p, v, a, jerk = table["coef"].T
+        stretch = np.where(table["kind"] == 1, 0, table["ref"])
+        return np.column_stack([table["start"], p, v, 0.5 * a, jerk / 6.0,
+                                self.stretch_starts[stretch], self.directions[stretch],
+                                table["kind"] == 1])
+
+    def _positions_in(self, phase: np.ndarray, times_s: np.ndarray) -> np.ndarray:
+        """:meth:`motion_in`'s position (the same bits), from one gather of its rows."""
+        rows = self._position_rows.take(phase, axis=0)
+        dt = times_s - rows[:, 0]
+        along = rows[:, 1] + dt * (rows[:, 2] + dt * (rows[:, 3] + dt * rows[:, 4]))
+        out = rows[:, 5:8] + along[:, None] * rows[:, 8:11]
+        corner = np.flatnonzero(rows[:, 11])
+        if corner.size:
+            k = self.phases["ref"][phase[corner]]
+            span = self.phases["span"][phase[corner]]
+            u = (dt[corner] / span)[:, None]
+            entry, point, exit_ = self.stretch_ends[k - 1], self.points[k], self.stretch_starts[k]
+            out[corner] = (1 - u) ** 2 * entry + 2 * (1 - u) * u * point + u**2 * exit_
         return out
 
     def move_fractions(self, phase: np.ndarray, times_s: np.ndarray) -> tuple[np.ndarray, ...]:
