@@ -12,6 +12,7 @@ from robtest.check.compare import (
     DEFAULT_MAX_DEVIATION_MM,
     DEFAULT_REACH_RADIUS_MM,
     Thresholds,
+    _deviation_stats,
     check_execution,
     compare_trace,
     thresholds_for,
@@ -328,3 +329,23 @@ def test_passing_table_says_so(plan):
     assert table.rstrip().endswith("PASS: all 4 moves within the thresholds")
     assert "FAIL" not in table
     assert "whole path: Hausdorff 0.000 mm, discrete Frechet 0.000 mm" in table
+
+
+def test_the_deviation_of_each_move_is_what_numpy_says_of_its_samples():
+    rng = np.random.default_rng(3)
+    deviation = rng.exponential(0.2, 500)
+    deviation[[40, 41, 300]] = 5.0  # a tie for the worst sample: the first one's time
+    times = np.arange(500) * 0.01
+    cuts = [0, 60, 60, 61, 250, 500]  # a move without samples, one of one sample
+    slices = [np.arange(lo, hi) for lo, hi in zip(cuts, cuts[1:])]
+    slices[3] = slices[3][::-1].copy()  # samples need not be in time order
+    for mine, stats in zip(slices, _deviation_stats(deviation, times, slices)):
+        if not mine.size:
+            assert stats == (None, None, None, None)
+            continue
+        values = deviation[mine]
+        assert stats[0] == values.max()
+        assert stats[1] == pytest.approx(values.mean(), rel=1e-12)
+        assert stats[2] == pytest.approx(np.percentile(values, 95), rel=1e-12)
+        assert stats[3] == times[mine[np.argmax(values)]]
+    assert _deviation_stats(deviation, times, [np.empty(0, int)] * 2) == [(None,) * 4] * 2

@@ -816,17 +816,12 @@ def _percentile(values: np.ndarray, q: float) -> float:
 def _move_verdicts(ideal, points, deviation, times, slices, checks: JointChecks,
                    thresholds, timing) -> list[MoveVerdict]:
     moves = []
+    all_stats = _deviation_stats(deviation, times, slices)
     for k in range(1, len(ideal.points)):
-        mine = slices[k - 1]
-        values = deviation[mine]
-        if values.size:
-            worst = int(np.argmax(values))
-            stats = (float(values[worst]), float(values.mean()), _percentile(values, 95),
-                     float(times[mine[worst]]))
-        else:
-            stats = (None, None, None, None)
+        stats = all_stats[k - 1]
+        samples = slices[k - 1].size
         own = (points[0], points[1]) if k == 1 else (points[k],)
-        samples_ok = not values.size or stats[0] <= thresholds.max_deviation_mm
+        samples_ok = not samples or stats[0] <= thresholds.max_deviation_mm
         end = points[k]
         ideal_s = float(ideal.arrival_s[k] - ideal.arrival_s[k - 1])
         observed = None if end.move_delay_s is None else ideal_s + end.move_delay_s
@@ -842,12 +837,40 @@ def _move_verdicts(ideal, points, deviation, times, slices, checks: JointChecks,
             verdicts[name] = checks.verdicts[name][k - 1]
         moves.append(MoveVerdict(
             index=k, start=ideal.names[k - 1], end=ideal.names[k], ideal_s=ideal_s,
-            samples=int(values.size), max_mm=stats[0], mean_mm=stats[1], p95_mm=stats[2],
+            samples=int(samples), max_mm=stats[0], mean_mm=stats[1], p95_mm=stats[2],
             worst_s=stats[3], position_ok=bool(samples_ok), points=own,
             observed_s=observed, delay_s=end.move_delay_s, verdicts=verdicts,
             joint_problems=checks.problems[k - 1],
         ))
     return moves
+
+
+def _deviation_stats(deviation: np.ndarray, times: np.ndarray,
+                     slices: list[np.ndarray]) -> list[tuple]:
+    """Each move's (max, mean, 95th percentile, time of the max), all Nones without samples.
+
+    The max (its first sample) and the mean for every move at once; the
+    percentile by a partial sort of each move's own values.
+    """
+    sizes = np.array([mine.size for mine in slices], dtype=np.int64)
+    order = np.concatenate(slices) if slices else np.empty(0, dtype=np.int64)
+    values = deviation[order]
+    starts = (np.cumsum(sizes) - sizes)[sizes > 0]
+    if not starts.size:
+        return [(None, None, None, None)] * len(slices)
+    largest = np.maximum.reduceat(values, starts)
+    means = np.add.reduceat(values, starts) / sizes[sizes > 0]
+    at_max = np.flatnonzero(values == np.repeat(largest, sizes[sizes > 0]))
+    worst_s = times[order[at_max[np.searchsorted(at_max, starts)]]]
+    rows = iter(zip(largest.tolist(), means.tolist(), starts.tolist(), worst_s.tolist()))
+    out = []
+    for size in sizes.tolist():
+        if not size:
+            out.append((None, None, None, None))
+            continue
+        top, mean, lo, when = next(rows)
+        out.append((top, mean, _percentile(values[lo:lo + size], 95), when))
+    return out
 
 
 def _retimed(times: np.ndarray, knots: np.ndarray, shift: float) -> np.ndarray:
