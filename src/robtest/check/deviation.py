@@ -176,28 +176,33 @@ def path_distance(ideal, samples: np.ndarray, first: np.ndarray,
     """
     distance = np.empty(len(samples))
     move = np.empty(len(samples), dtype=int)
+    # Each stretch's start, direction vector and its squared length: one gather a sample.
+    spans = ideal.stretch_ends - ideal.stretch_starts
+    stretches = np.column_stack([ideal.stretch_starts, spans, np.einsum("ij,ij->i", spans, spans)])
     for lo in range(0, len(samples), CHUNK_SAMPLES * 16):
         part = slice(lo, lo + CHUNK_SAMPLES * 16)
-        distance[part], move[part] = _pieces(ideal, samples[part], first[part], last[part])
+        distance[part], move[part] = _pieces(ideal, stretches, samples[part], first[part],
+                                             last[part])
     return distance, move
 
 
-def _pieces(ideal, samples, first, last) -> tuple[np.ndarray, np.ndarray]:
+def _pieces(ideal, stretches, samples, first, last) -> tuple[np.ndarray, np.ndarray]:
     """Each piece of the samples' windows, for all of them at once."""
     k = len(samples)
-    distance = np.full(k, np.inf)
-    move = first.astype(int).copy()
     span = last - first
     # Longest windows first: offset o concerns the samples whose window has more than o moves.
     order = np.argsort(-span, kind="stable")
     counts = np.bincount(span, minlength=int(span.max(initial=0)) + 1)[::-1].cumsum()[::-1]
     m = len(ideal.points)
+    # Offset 0 is every sample's first move: nearest so far, whatever it measures.
+    distance = _stretch_distance(samples, stretches.take(first - 1, axis=0))
+    move = first.astype(int).copy()
     for offset in range(int(span.max(initial=-1)) + 1):
-        rows = order[:counts[offset]]
+        rows = np.arange(k) if offset == 0 else order[:counts[offset]]
         j = first[rows] + offset                       # move j: stretch j, corners j - 1 and j
-        d, _ = segment_distance(samples[rows], ideal.stretch_starts[j - 1],
-                                ideal.stretch_ends[j - 1])
-        _keep_nearer(distance, move, rows, d, j)
+        if offset:
+            d = _stretch_distance(samples[rows], stretches.take(j - 1, axis=0))
+            _keep_nearer(distance, move, rows, d, j)
         for point, at_start in ((j - 1, True), (j, False)):
             # A corner is shared by two moves: measure it from the window's first move on.
             if at_start and offset > 0:
@@ -216,6 +221,16 @@ def _pieces(ideal, samples, first, last) -> tuple[np.ndarray, np.ndarray]:
                                    ideal.stretch_starts[c])
             _keep_nearer(distance, move, near, d, np.where(u < 0.5, c, c + 1))
     return distance, np.clip(move, first, last)
+
+
+def _stretch_distance(p: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """:func:`segment_distance` of each ``p`` to its stretch, ``rows`` of the stretches' table."""
+    rel = p - rows[:, 0:3]
+    span, span2 = rows[:, 3:6], rows[:, 6]
+    along = np.einsum("ij,ij->i", rel, span)
+    t = np.clip(np.divide(along, span2, out=np.zeros_like(along), where=span2 > 0), 0.0, 1.0)
+    gap = rel - t[:, None] * span
+    return np.sqrt(np.einsum("ij,ij->i", gap, gap))
 
 
 def _keep_nearer(distance, move, rows, d, owner) -> None:
