@@ -57,11 +57,12 @@ def test_hausdorff_matches_all_pairs(p, q):
 
 
 @settings(max_examples=200, deadline=None)
-@given(curve, curve, st.integers(1, 6))
-def test_hausdorff_by_branch_and_bound_matches_all_pairs(p, q, cap):
+@given(curve, curve, st.integers(1, 6), st.integers(1, 5))
+def test_hausdorff_by_branch_and_bound_matches_all_pairs(p, q, cap, run):
     with pytest.MonkeyPatch.context() as patch:
         patch.setattr(distances, "EXACT_CELLS", 0)   # never all pairs
         patch.setattr(distances, "MAX_EXACT", cap)   # and few points computed exactly
+        patch.setattr(distances, "RUN", run)         # nearest points found through many boxes
         got = hausdorff(p, q)
     reference = brute_hausdorff(p, q)
     assert got.lower - 1e-9 <= reference <= got.upper + 1e-9
@@ -108,3 +109,13 @@ def test_a_certified_frechet_on_a_long_log_with_a_wait(monkeypatch):
 def test_identical_curves_are_at_zero():
     q = np.cumsum(np.ones((50, 3)), axis=0)
     assert hausdorff(q, q).upper == 0.0 and frechet(q, q, 0.0).upper == 0.0
+
+
+def test_a_nearest_point_through_the_boxes_is_the_nearest_of_all():
+    rng = np.random.default_rng(5)
+    p, _ = noisy_pair(rng, 5000)
+    nearest = distances._Nearest(p)
+    for point in np.vstack([rng.uniform(-120, 120, (40, 3)), p[::250] + 0.01]):
+        true = float(np.linalg.norm(p - point, axis=1).min())
+        for bound in (true * 1.5 + 1e-6, true + 1.0, 1e9):
+            assert nearest.distance(point, bound) == pytest.approx(true, rel=1e-12, abs=1e-12)

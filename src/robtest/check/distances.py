@@ -61,8 +61,8 @@ WINDOW_PAD = 8
 NEIGHBOURS = 1
 #: Points handled at once when bounding: bounds the temporary arrays.
 _CHUNK = 1 << 17
-#: Nearest distances found by scanning the whole other curve before it is sorted by x.
-_SCANS_BEFORE_SORT = 8
+#: Consecutive points boxed together when looking for a point's nearest one.
+RUN = 256
 
 
 @dataclass(frozen=True)
@@ -81,6 +81,18 @@ class Bracket:
                 "exact": self.exact}
 
 
+def _squared(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``(k,)`` squared distances of the rows of ``a`` and ``b`` (``(k, 3)``, or ``b`` one point).
+
+    Element-wise (twice as fast as ``einsum`` on three columns); every
+    distance of this module is measured by it, so a bound and the true value
+    it bounds are rounded alike.
+    """
+    gap = a - b
+    gap *= gap
+    return gap[:, 0] + gap[:, 1] + gap[:, 2]
+
+
 def _neighbour_bounds(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Each point's distance to the nearest point of the other curve within NEIGHBOURS indices.
 
@@ -88,57 +100,71 @@ def _neighbour_bounds(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndar
     index i is compared with b's near i (n - 1) / (k - 1).
     """
     ka, kb = len(a), len(b)
-    upper_a = np.full(ka, np.inf)
-    upper_b = np.full(kb, np.inf)
-    if ka == kb:
+    if ka == kb and NEIGHBOURS == 1:
+        # The pairs (a_i, b_i), (a_i, b_i+1) and (a_i+1, b_i), each measured once for both curves.
+        same, ahead, behind = np.empty(ka), np.empty(ka - 1), np.empty(ka - 1)
         for lo in range(0, ka, _CHUNK):  # blocks: the temporaries stay small
             hi = min(ka, lo + _CHUNK)
-            for shift in range(-NEIGHBOURS, NEIGHBOURS + 1):
-                mine = slice(max(lo, -shift), min(hi, kb - shift))
-                theirs = slice(mine.start + shift, mine.stop + shift)
-                gap = a[mine] - b[theirs]
-                d2 = np.einsum("ij,ij->i", gap, gap)  # squares: one root at the end
-                np.minimum(upper_a[mine], d2, out=upper_a[mine])
-                np.minimum(upper_b[theirs], d2, out=upper_b[theirs])
+            same[lo:hi] = _squared(a[lo:hi], b[lo:hi])
+            inner = min(ka - 1, hi)
+            if lo < inner:
+                ahead[lo:inner] = _squared(a[lo:inner], b[lo + 1:inner + 1])
+                behind[lo:inner] = _squared(a[lo + 1:inner + 1], b[lo:inner])
+        upper_a = same.copy()
+        np.minimum(upper_a[:-1], ahead, out=upper_a[:-1])
+        np.minimum(upper_a[1:], behind, out=upper_a[1:])
+        upper_b = same
+        np.minimum(upper_b[:-1], behind, out=upper_b[:-1])
+        np.minimum(upper_b[1:], ahead, out=upper_b[1:])
         return np.sqrt(upper_a), np.sqrt(upper_b)
+    upper_a = np.full(ka, np.inf)
+    upper_b = np.full(kb, np.inf)
     partner = np.rint(np.arange(ka) * ((kb - 1) / max(ka - 1, 1))).astype(int)
     for shift in range(-NEIGHBOURS, NEIGHBOURS + 1):
         j = np.clip(partner + shift, 0, kb - 1)
-        d = np.linalg.norm(a - b[j], axis=1)
+        d = np.sqrt(_squared(a, b[j]))
         np.minimum(upper_a, d, out=upper_a)
         np.minimum.at(upper_b, j, d)
     # A point of b no point of a was paired with: bound it by a scan.
     for j in np.flatnonzero(~np.isfinite(upper_b)).tolist():
-        upper_b[j] = float(np.min(np.linalg.norm(a - b[j], axis=1)))
+        upper_b[j] = float(np.sqrt(_squared(a, b[j]).min()))
     return upper_a, upper_b
 
 
 class _Nearest:
-    """True nearest distances from query points to the points of ``cloud``."""
+    """True nearest distances from query points to the points of ``cloud``.
+
+    The cloud is cut into runs of :data:`RUN` consecutive points, each with its
+    bounding box. A query measures the points of the boxes that may hold one
+    nearer than the best found so far, nearest boxes first: a sampled path
+    passes near a point a few times, so a few boxes are opened, not the
+    whole cloud.
+    """
 
     def __init__(self, cloud: np.ndarray):
         self.cloud = cloud
-        self.scans = 0
-        self.sorted = None
+        starts = np.arange(0, len(cloud), RUN)
+        self.low = np.minimum.reduceat(cloud, starts, axis=0)
+        self.high = np.maximum.reduceat(cloud, starts, axis=0)
 
     def distance(self, point: np.ndarray, bound: float) -> float:
         """The nearest distance to ``point``, known to be at most ``bound``."""
-        self.scans += 1
-        if self.scans <= _SCANS_BEFORE_SORT:
-            near = self.cloud
-        else:
-            if self.sorted is None:
-                order = np.argsort(self.cloud[:, 0], kind="stable")
-                self.sorted = (self.cloud[order], self.cloud[order, 0])
-            cloud, xs = self.sorted
-            # Only points within the bound along x can be within it at all.
-            lo = np.searchsorted(xs, point[0] - bound, side="left")
-            hi = np.searchsorted(xs, point[0] + bound, side="right")
-            near = cloud[lo:hi]
+        outside = np.maximum(np.maximum(self.low - point, point - self.high), 0.0)
+        # No point of a box is nearer than the box: rounding keeps that (it is monotonic).
+        box = _squared(outside, 0.0)
         best = bound * bound
-        for lo in range(0, len(near), _CHUNK):  # blocks: the temporaries stay small
-            gap = near[lo:lo + _CHUNK] - point
-            best = min(best, float(np.einsum("ij,ij->i", gap, gap).min()))
+        boxes = np.flatnonzero(box < best)
+        boxes = boxes[np.argsort(box[boxes], kind="stable")]
+        taken, batch = 0, 4
+        while taken < len(boxes):
+            opened = boxes[taken:taken + batch]
+            opened = opened[box[opened] < best]
+            if not opened.size:
+                break  # the boxes are in order: none after these can hold a nearer point
+            rows = (opened[:, None] * RUN + np.arange(RUN)).ravel()
+            best = min(best, float(_squared(self.cloud[rows[rows < len(self.cloud)]], point).min()))
+            taken += batch
+            batch *= 2
         return math.sqrt(best)
 
 
