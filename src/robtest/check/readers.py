@@ -377,9 +377,10 @@ def _trace(values: dict[str, np.ndarray], numbers: np.ndarray, source: str,
         how.append(said)
         scale = LENGTH_UNITS_MM[length_unit]
         positions = values["positions"] * scale if scale != 1.0 else values["positions"]
-        far = np.flatnonzero(np.any(np.abs(positions) > MAX_LENGTH_MM, axis=1))
-        if far.size:  # as in a scene: beyond it no distance of the verdicts is a number
-            i = int(far[0])
+        # Two reductions, no temporary: the far sample is looked for only when there is one.
+        if positions.max() > MAX_LENGTH_MM or positions.min() < -MAX_LENGTH_MM:
+            # as in a scene: beyond it no distance of the verdicts is a number
+            i = int(np.flatnonzero(np.any(np.abs(positions) > MAX_LENGTH_MM, axis=1))[0])
             raise LogFormatError(f"{source}:{numbers[i]}: position {positions[i].tolist()} mm is beyond "
                                  f"±{MAX_LENGTH_MM:g} mm (the log read in {length_unit}); a TCP log stays inside the cell")
     joints = angle_unit = None
