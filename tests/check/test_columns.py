@@ -149,14 +149,22 @@ def in_parts(patch, size=64):
 def test_a_regular_table_read_in_parts_is_the_table_read_whole(monkeypatch):
     data = ("# a note\n\n" + big_log(3000)).encode()
     lines = split_lines(data)
-    whole = read_table(lines, 2, ",", 4, list("txyz"), [3, 0, 1], "log")
+    wanted = (list("zt") + ["x"], [3, 0, 1])
+    whole = read_table(lines, 2, ",", 4, *wanted, "log")
+    grouped = read_table(lines, 2, ",", 4, *wanted, "log", widths=[1, 2])
     in_parts(monkeypatch, size=len(data) // 8)
     assert len(columns._cuts(data, lines.start_of(3))) == 5
-    regular = columns._regular_table(lines, 2, ",", 4, [3, 0, 1])
-    assert regular is not None  # the quick path, in four parts
-    for got, expected in zip(regular[0] + [regular[1]], whole[0] + [whole[1]]):
-        assert np.array_equal(got, expected)
+    parts, _ = columns._regular_table(lines, 2, ",", 4, [3, 0, 1])
+    assert len(parts) == 4  # the quick path, in four parts
+    for widths, expected in ((None, whole), ([1, 2], grouped), ([3], None)):
+        got = read_table(lines, 2, ",", 4, *wanted, "log", widths=widths)
+        if expected is None:  # one group of every column: the table itself
+            expected = ([np.column_stack(whole[0])], whole[1])
+        assert [g.shape for g in got[0]] == [e.shape for e in expected[0]]
+        for g, e in zip(got[0] + [got[1]], expected[0] + [expected[1]]):
+            assert np.array_equal(g, e)
     assert whole[1].tolist() == list(range(4, 3004))
+    assert np.array_equal(grouped[0][1], np.column_stack(whole[0][1:]))
 
 
 @pytest.mark.parametrize("bad, message", [

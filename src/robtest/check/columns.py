@@ -235,8 +235,8 @@ def field_counts(lines: Lines, rows: np.ndarray, delimiter: str | None) -> np.nd
 
 
 def read_table(lines: Lines, header: int, delimiter: str | None, fields: int,
-               columns: list[str], indices: list[int],
-               source: str) -> tuple[list[np.ndarray], np.ndarray]:
+               columns: list[str], indices: list[int], source: str,
+               widths: list[int] | None = None) -> tuple[list[np.ndarray], np.ndarray]:
     """The wanted columns of every data line after line ``header`` (0-based).
 
     Parameters
@@ -254,11 +254,14 @@ def read_table(lines: Lines, header: int, delimiter: str | None, fields: int,
         Their places in a line (0-based).
     source : str
         The file's name, for messages.
+    widths : list of int, optional
+        The wanted columns in groups of these sizes (their sum is
+        ``len(indices)``), each returned as one ``(k, width)`` array.
 
     Returns
     -------
-    values : list of (k,) float
-        Each wanted column (views where the parser allows: group them as needed).
+    values : list of (k,) float, or of (k, width) float with ``widths``
+        Each wanted column or group (views where the parser allows).
     numbers : (k,) int
         The file line number (1-based) of each row.
 
@@ -276,7 +279,7 @@ def read_table(lines: Lines, header: int, delimiter: str | None, fields: int,
     """
     fast = _regular_table(lines, header, delimiter, fields, indices)
     if fast is not None:
-        return fast
+        return _grouped(fast[0], widths), fast[1]
     rows = np.flatnonzero(~lines.skipped)
     rows = rows[rows > header]
     counts = field_counts(lines, rows, delimiter)
@@ -286,7 +289,7 @@ def read_table(lines: Lines, header: int, delimiter: str | None, fields: int,
     good = rows[: wrong[0]] if wrong.size else rows
     values, bad_row = parse_rows(lines, good, delimiter, fields, indices)
     if bad_row is None and not wrong.size:
-        return list(values.T), good + 1
+        return _grouped([list(values.T)], widths), good + 1
     index = int(good[bad_row]) if bad_row is not None else int(rows[wrong[0]])
     where = f"{source}:{index + 1}"
     problem = line_problem(lines.text(index), delimiter, fields, columns, indices, where)
@@ -328,10 +331,38 @@ def _regular_table(lines: Lines, header: int, delimiter: str | None, fields: int
     if any(p is None for p in parts):
         return None
     count = sum(len(p[0]) for p in parts)
-    # One part: its columns as they are (views of pandas' block, no copy), for the caller to group.
-    values = [parts[0][j] if len(parts) == 1 else np.concatenate([p[j] for p in parts])
-              for j in range(len(indices))]
-    return values, np.arange(header + 2, header + 2 + count)
+    return parts, np.arange(header + 2, header + 2 + count)
+
+
+def _grouped(parts: list[list[np.ndarray]], widths: list[int] | None) -> list[np.ndarray]:
+    """The parts' columns end to end, in groups of ``widths`` (each alone without).
+
+    One part's lone columns are returned as they are (views of pandas' block,
+    no copy); else each is copied once into its place, and each part let go
+    once copied (what the readers hold is then the parts or the result,
+    about one table, not both plus a joined copy).
+    """
+    if widths is None:
+        if len(parts) == 1:
+            return parts[0]
+        widths = [1] * len(parts[0])
+        lone = True
+    else:
+        lone = False
+    count = sum(len(p[0]) for p in parts)
+    if len(parts) == 1 and all(w == 1 for w in widths):
+        return [column if lone else column[:, None] for column in parts[0]]
+    out = [np.empty((count, w)) for w in widths]
+    slots = [(group, c) for group, w in enumerate(widths) for c in range(w)]
+    at = 0
+    for k in range(len(parts)):
+        part, parts[k] = parts[k], None
+        n = len(part[0])
+        for (group, c), values in zip(slots, part):
+            out[group][at:at + n, c] = values
+        at += n
+        del part
+    return [group[:, 0] for group in out] if lone else out
 
 
 def _cuts(data: bytes, offset: int) -> list[int]:
@@ -367,7 +398,7 @@ def _regular_part(data: bytes, lo: int, hi: int, delimiter: str, fields: int,
         delimiters += int(np.count_nonzero(block == mark))
     lines = breaks + (data[hi - 1] != 10)
     try:
-        frame = _read(data[:hi] if header is not None else data[lo:hi], delimiter, fields,
+        frame = _read(_Span(data, 0 if header is not None else lo, hi), delimiter, fields,
                       wanted, header=header)
     except ValueError:  # pandas' ParserError: a line has more fields (and another fewer)
         return None
@@ -436,8 +467,26 @@ def _parse(lines: Lines, rows: np.ndarray, delimiter: str | None, fields: int,
                      skiprows=np.flatnonzero(~keep[:last + 1]).tolist(), nrows=rows.size)
 
 
-def _read(data: bytes, sep: str, fields: int, usecols: list[int], *, header: int | None = None,
-          skiprows=None, nrows=None):
+class _Span(io.RawIOBase):
+    """``data[lo:hi]`` read as a file, not copied (a part of a large log is read in place)."""
+
+    def __init__(self, data: bytes, lo: int, hi: int):
+        super().__init__()
+        self.view = memoryview(data)[lo:hi]
+        self.at = 0
+
+    def readable(self) -> bool:
+        return True
+
+    def readinto(self, buffer) -> int:
+        n = min(len(buffer), len(self.view) - self.at)
+        buffer[:n] = self.view[self.at:self.at + n]
+        self.at += n
+        return n
+
+
+def _read(data: bytes | _Span, sep: str, fields: int, usecols: list[int], *,
+          header: int | None = None, skiprows=None, nrows=None):
     """pandas' C parser over ``data``: columns ``usecols`` of ``fields``, numbers or text.
 
     ``header``: the lines before it are skipped and the data starts on the
@@ -449,7 +498,8 @@ def _read(data: bytes, sep: str, fields: int, usecols: list[int], *, header: int
 
     return pd.read_csv(
         # usecols of every column: a third slower than none
-        io.BytesIO(data), sep=sep, header=header, names=list(range(fields)),
+        data if isinstance(data, _Span) else io.BytesIO(data), sep=sep, header=header,
+        names=list(range(fields)),
         usecols=None if len(usecols) == fields else usecols,
         skiprows=skiprows, nrows=nrows, engine="c", na_filter=False,
         quoting=csv.QUOTE_NONE, encoding="utf-8", encoding_errors="replace",

@@ -283,18 +283,12 @@ def _read_groups(lines: Lines, header_no: int, source: str, delimiter: str | Non
                                                      "joints")]
     indices = [i for _, places in order if places for i in places]
     wanted = [groups.names[i] for i in indices]
-    columns, numbers = read_table(lines, header_no - 1, delimiter, len(groups.names), wanted,
-                                  indices, source)
+    present = [(key, places) for key, places in order if places]
+    values, numbers = read_table(lines, header_no - 1, delimiter, len(groups.names), wanted,
+                                 indices, source, widths=[len(places) for _, places in present])
     if len(numbers) < 2:
         raise LogFormatError(f"{source}: {len(numbers)} sample(s); a log needs at least 2")
-    out, at = {}, 0
-    for key, places in order:
-        if places:
-            group = columns[at:at + len(places)]
-            # one column (the time): a view of it, not a copy
-            out[key] = group[0][:, None] if len(group) == 1 else np.column_stack(group)
-            at += len(places)
-    return out, numbers
+    return {key: group for (key, _), group in zip(present, values)}, numbers
 
 
 def _times(raw: np.ndarray, numbers: np.ndarray, source: str, scale: float) -> tuple[
