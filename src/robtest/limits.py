@@ -72,8 +72,9 @@ ARM_SAMPLE_BYTES = 1500
 #: text (measured: 3,000 a point at 100,000 points, 4,700 a zone).
 SCENE_ITEM_BYTES = 5000
 
-#: Bytes per row of an execution log while it is read and judged (measured: 500
-#: for 2,000,000 rows; a row of text is 25-60 bytes).
+#: Bytes per row of an execution log while it is read and judged (measured for
+#: 2,000,000 rows: 220 with the TCP's 4 columns, 570 with 14, pose and joints, read in
+#: parts on 2 cores; a row of text is 25-130 bytes).
 LOG_ROW_BYTES = 600
 
 #: Where a cgroup (a container) may cap the memory below the machine's.
