@@ -18,7 +18,10 @@ Contract:
 
 The lines' structure (where each line starts, which are skipped, how many
 fields each has) is found with numpy over the bytes; the numbers are parsed
-by pandas, so no Python code runs per line unless a line needs a message.
+by pandas, so no Python code runs per line unless a line needs a message. A
+regular file (every line after the header a data line with every field a
+number) is parsed in parts side by side, one per core, and proved regular
+part by part (:func:`_regular_table`); the result is the same as one parse.
 """
 
 from __future__ import annotations
