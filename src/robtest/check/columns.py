@@ -302,8 +302,9 @@ def read_table(lines: Lines, header: int, delimiter: str | None, fields: int,
 
 
 def _regular_table(lines: Lines, header: int, delimiter: str | None, fields: int,
-                   indices: list[int]) -> tuple[np.ndarray, np.ndarray] | None:
-    """The table when every line after the header is a data line with every field right.
+                   indices: list[int]) -> tuple[list[list[np.ndarray]], np.ndarray] | None:
+    """The table's parts (each a list of its ``indices`` columns) and the rows' line
+    numbers, when every line after the header is a data line with every field right.
 
     Proved without a look at each line, in parts side by side (one per core,
     cut at line breaks): pandas reads as many rows as the part has lines
