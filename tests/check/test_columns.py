@@ -130,10 +130,13 @@ row = st.one_of(
 
 
 @settings(max_examples=300, deadline=None)
-@given(st.lists(row, min_size=1, max_size=25))
-def test_the_quick_path_says_what_the_line_by_line_one_says(rows):
+@given(st.lists(row, min_size=1, max_size=40))
+def test_the_quick_path_whole_or_in_parts_says_what_the_line_by_line_one_says(rows):
     data = ("t,x,y\n" + "\n".join(rows) + "\n").encode()
     quick = outcome(data)
+    with pytest.MonkeyPatch.context() as patch:
+        in_parts(patch, size=16)
+        assert outcome(data) == quick
     with pytest.MonkeyPatch.context() as patch:
         patch.setattr(columns, "_regular_table", lambda *args: None)
         assert outcome(data) == quick
@@ -187,13 +190,3 @@ def test_a_part_that_is_not_regular_is_read_line_by_line(monkeypatch, bad, messa
     else:
         with pytest.raises(LogFormatError, match=f"^log:2501: {message}$"):
             read_table(split_lines(data), 0, ",", 4, list("txyz"), [0, 1, 2, 3], "log")
-
-
-@settings(max_examples=200, deadline=None)
-@given(st.lists(row, min_size=1, max_size=40))
-def test_the_quick_path_in_parts_says_what_it_says_whole(rows):
-    data = ("t,x,y\n" + "\n".join(rows) + "\n").encode()
-    whole = outcome(data)
-    with pytest.MonkeyPatch.context() as patch:
-        in_parts(patch, size=16)
-        assert outcome(data) == whole
