@@ -349,13 +349,10 @@ def _grouped(parts: list[list[np.ndarray]], widths: list[int] | None) -> list[np
     if widths is None:
         if len(parts) == 1:
             return parts[0]
-        widths = [1] * len(parts[0])
-        lone = True
-    else:
-        lone = False
+        return [group[:, 0] for group in _grouped(parts, [1] * len(parts[0]))]
     count = sum(len(p[0]) for p in parts)
     if len(parts) == 1 and all(w == 1 for w in widths):
-        return [column if lone else column[:, None] for column in parts[0]]
+        return [column[:, None] for column in parts[0]]
     out = [np.empty((count, w)) for w in widths]
     slots = [(group, c) for group, w in enumerate(widths) for c in range(w)]
     at = 0
@@ -366,7 +363,7 @@ def _grouped(parts: list[list[np.ndarray]], widths: list[int] | None) -> list[np
             out[group][at:at + n, c] = values
         at += n
         del part
-    return [group[:, 0] for group in out] if lone else out
+    return out
 
 
 def _cuts(data: bytes, offset: int) -> list[int]:

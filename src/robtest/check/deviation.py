@@ -80,10 +80,16 @@ def segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> tuple[np.nd
     point is, ``(k,)`` in [0, 1].
     """
     span = b - a
-    span2 = np.einsum("ij,ij->i", span, span)
-    along = np.einsum("ij,ij->i", p - a, span)
+    return _to_segment(p - a, span, np.einsum("ij,ij->i", span, span))
+
+
+def _to_segment(rel: np.ndarray, span: np.ndarray,
+                span2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Distance and nearest parameter of points ``rel`` from their segments' starts,
+    along ``span`` of squared length ``span2`` (:func:`segment_distance`)."""
+    along = np.einsum("ij,ij->i", rel, span)
     t = np.clip(np.divide(along, span2, out=np.zeros_like(along), where=span2 > 0), 0.0, 1.0)
-    gap = p - a - t[:, None] * span
+    gap = rel - t[:, None] * span
     return np.sqrt(np.einsum("ij,ij->i", gap, gap)), t
 
 
@@ -225,12 +231,7 @@ def _pieces(ideal, stretches, samples, first, last) -> tuple[np.ndarray, np.ndar
 
 def _stretch_distance(p: np.ndarray, rows: np.ndarray) -> np.ndarray:
     """:func:`segment_distance` of each ``p`` to its stretch, ``rows`` of the stretches' table."""
-    rel = p - rows[:, 0:3]
-    span, span2 = rows[:, 3:6], rows[:, 6]
-    along = np.einsum("ij,ij->i", rel, span)
-    t = np.clip(np.divide(along, span2, out=np.zeros_like(along), where=span2 > 0), 0.0, 1.0)
-    gap = rel - t[:, None] * span
-    return np.sqrt(np.einsum("ij,ij->i", gap, gap))
+    return _to_segment(p - rows[:, 0:3], rows[:, 3:6], rows[:, 6])[0]
 
 
 def _keep_nearer(distance, move, rows, d, owner) -> None:

@@ -226,7 +226,7 @@ class IdealTrajectory:
             span = table["span"][phase[corner]]
             u = (dt[corner] / span)[:, None]
             entry, point, exit_ = self.stretch_ends[k - 1], self.points[k], self.stretch_starts[k]
-            bezier = [(1 - u) ** 2 * entry + 2 * (1 - u) * u * point + u**2 * exit_,
+            bezier = [self._corner_position(k, u),
                       (2 * (1 - u) * (point - entry) + 2 * u * (exit_ - point)) / span[:, None],
                       2 * (entry - 2 * point + exit_) / (span**2)[:, None]]
             for n in range(order + 1):
@@ -257,10 +257,13 @@ class IdealTrajectory:
         if corner.size:
             k = self.phases["ref"][phase[corner]]
             span = self.phases["span"][phase[corner]]
-            u = (dt[corner] / span)[:, None]
-            entry, point, exit_ = self.stretch_ends[k - 1], self.points[k], self.stretch_starts[k]
-            out[corner] = (1 - u) ** 2 * entry + 2 * (1 - u) * u * point + u**2 * exit_
+            out[corner] = self._corner_position(k, (dt[corner] / span)[:, None])
         return out
+
+    def _corner_position(self, k: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """``(c, 3)``: the corner paths at points ``k`` at parameters ``u`` ``(c, 1)``."""
+        entry, point, exit_ = self.stretch_ends[k - 1], self.points[k], self.stretch_starts[k]
+        return (1 - u) ** 2 * entry + 2 * (1 - u) * u * point + u**2 * exit_
 
     def move_fractions(self, phase: np.ndarray, times_s: np.ndarray) -> tuple[np.ndarray, ...]:
         """How far along its moves each instant is, for interpolating between the points.
