@@ -137,3 +137,74 @@ def test_a_closed_loop_goes_through_one_node_of_the_start():
     path = heuristic_path(problem(cost, start=0, end=0, groups=[0, 0, 1, 2]))
     assert path == (1, 3, 2, 1)
     assert heuristic_path(problem(np.full((4, 4), np.nan), start=0, end=0, groups=[0, 0, 1, 2])) == ()
+
+
+def best_insertion_by_rescanning(w, groups, seed, chain):
+    """Greedy insertion as it is defined: at each step every unvisited live
+    fragment against every slot of the tour, the best gain taken (first
+    fragment, then first slot in tour order, on ties)."""
+    n = w.shape[0] - 1
+    nxt = {a: b for a, b in zip(seed[:-1], seed[1:])}
+    has_pred = np.zeros(n + 1, dtype=bool)
+    has_pred[chain[chain >= 0]] = True
+    fragments = {}
+    for h in range(n):
+        if not has_pred[h]:
+            members = [h]
+            while chain[members[-1]] >= 0:
+                members.append(int(chain[members[-1]]))
+            fragments[h] = members
+    placed = set(groups[seed].tolist())
+    in_tour = set(seed)
+    while True:
+        best = (-np.inf, None, None)
+        order = [seed[0]]
+        while nxt[order[-1]] != seed[0]:
+            order.append(nxt[order[-1]])
+        for h, members in fragments.items():
+            if h in in_tour or placed & set(groups[members].tolist()):
+                continue
+            inner = sum(w[u, v] for u, v in zip(members[:-1], members[1:]))
+            for s in order:
+                g = w[s, h] + inner + w[members[-1], nxt[s]] - w[s, nxt[s]]
+                if g > best[0]:
+                    best = (g, h, s)
+        if not np.isfinite(best[0]):
+            break
+        _, h, s = best
+        members = fragments[h]
+        nxt[members[-1]] = nxt[s]
+        nxt[s] = h
+        for u, v in zip(members[:-1], members[1:]):
+            nxt[u] = v
+        in_tour.update(members)
+        placed.update(groups[members].tolist())
+    tour = [seed[0]]
+    while nxt[tour[-1]] != seed[0]:
+        tour.append(nxt[tour[-1]])
+    return tour + [seed[0]]
+
+
+@pytest.mark.parametrize("slots", [1, 2, 8])
+@pytest.mark.parametrize("seed", range(30))
+def test_insertion_is_best_insertion_at_every_step(seed, slots, monkeypatch):
+    """The kept slot lists give the same insertions as rescanning the whole
+    tour, on point and grouped graphs, single nodes and LP fragments, with
+    lists short enough to run empty."""
+    monkeypatch.setattr(heuristic, "_SLOTS", slots)
+    rng = np.random.default_rng(300 + seed)
+    if seed % 3 == 2:
+        graph = random_grouped_graph(rng, int(rng.integers(4, 12)), max_nodes=3, density=0.8)
+    else:
+        graph = random_graph(rng, int(rng.integers(4, 30)), float(rng.uniform(0.5, 1.0)),
+                             symmetric=seed % 2 == 0)
+    pb = search_problem(graph, SearchOptions())
+    w = pb.weights()
+    groups = np.append(pb.groups, pb.n_points)
+    tour = heuristic._seed_path(w, groups, pb)
+    chain = np.full(pb.m + 1, -1)
+    if seed % 4 >= 2:
+        guide = np.where(rng.random((pb.m, pb.m)) < 0.1, 1.0, 0.0)
+        chain = heuristic._fragments(w, groups, guide, tour, pb.symmetric)
+    found = heuristic._insert_greedily(w, groups, list(tour), chain)
+    assert found.tolist() == best_insertion_by_rescanning(w, groups, list(tour), chain)

@@ -1,6 +1,8 @@
 """The LP bound and reduced-cost arc elimination against brute force, on point
 graphs, grouped graphs and closed loops; its budgets (rounds, work, clock)."""
 
+import copy
+
 import numpy as np
 import pytest
 
@@ -129,3 +131,65 @@ def test_a_work_budget_stops_the_rounds_the_same_way_every_time():
     assert first.bound >= full.bound - 1e-6  # fewer rounds, never a better bound than the full LP's
     one = lp_bound(problem(graph), max_work=1.0)
     assert one.rounds == 1  # the first round always runs
+
+
+def random_parts(seed):
+    """The Lagrangian parts of random multipliers on a case's graph, and its best cost."""
+    from robtest.solve.lpbound import _layout, _loop_free, _Parts
+
+    graph, start, end = case(seed)
+    p = _loop_free(problem(graph, start, end))
+    layout = _layout(p)
+    rng = np.random.default_rng(seed)
+    c = np.where(p.arcs, p.cost, 0.0)
+    members = rng.random(p.m) < 0.5
+    cuts = [(members, int(np.flatnonzero(members)[0]))] if members.any() else []
+    size = 2 * p.m + len(layout.ends) + layout.multi.size + len(cuts)
+    duals = rng.normal(0.0, float(np.nanmax(np.abs(graph.cost))), size)
+    best = best_loop_free_cost(graph.cost, start, end, groups=graph.groups)
+    return _Parts.of(c, p.arcs, layout, cuts, duals), best
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_descent_only_lowers_a_bound_that_stays_valid(seed):
+    parts, best = random_parts(seed)
+    before = parts.value()
+    parts.descend()
+    assert parts.value() <= before + 1e-9 * max(1.0, abs(before))
+    if np.isfinite(best):
+        assert parts.value() >= best - 1e-6
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_a_descent_step_puts_every_multiplier_at_its_best(seed):
+    """After a step on one side, moving any one node's multiplier of that side
+    by any amount (here a spread of them) never lowers the value."""
+    parts, _ = random_parts(seed)
+    for out in (True, False):
+        parts._step(out)
+        lowest = parts.value()
+        for i in range(parts.reduced.shape[0]):
+            for t in (-10.0, -1.0, -1e-3, 1e-3, 1.0, 10.0):
+                moved = copy.deepcopy(parts)
+                if out:
+                    moved.reduced[i, :] -= t
+                    moved.e_rc[i] -= t
+                else:
+                    moved.reduced[:, i] -= t
+                    moved.s_rc[i] -= t
+                moved.y_rc[i] += t
+                assert moved.value() >= lowest - 1e-9 * max(1.0, abs(lowest)), (out, i, t)
+
+
+def test_the_first_round_bound_is_near_the_converged_one():
+    """The first LP holds each point's 16 best arcs only: its own multipliers
+    leave many arcs with a large positive reduced cost (1.8% above the
+    converged bound at 200 points); the descent brings it within 0.4%."""
+    from robtest.bench.instances import paper_scene
+    from robtest.graph.build import build_graph
+    from robtest.scene.load import scene_from_dict
+
+    graph = build_graph(scene_from_dict(paper_scene(200, 1)))
+    converged = lp_bound(problem(graph)).bound
+    first = lp_bound(problem(graph), max_rounds=1).bound
+    assert converged <= first <= 1.01 * converged

@@ -57,6 +57,11 @@ _THRESHOLDS = (LP_SUPPORT, 0.3, 0.5, 0.7)
 
 #: Shortest time limit given to GLOP for one round (s).
 _MIN_ROUND_S = 0.01
+#: Sweeps of :meth:`_Parts.descend` after each round at most, and the
+#: relative gain of a sweep below which it stops (a sweep costs about six
+#: passes over the (m, m) reduced costs: 0.3 s at 5,000 points).
+_DESCENT_SWEEPS = 4
+_DESCENT_GAIN = 1e-4
 
 
 @dataclass(frozen=True)
@@ -194,13 +199,15 @@ def lp_bound(
         if duals is None:
             break
         rows, cols = glop.rows, glop.cols
-        bound, reduced = _lagrangian(c, arcs, layout, cuts, duals)
+        parts = _Parts.of(c, arcs, layout, cuts, duals)
+        priced = _price(parts.reduced, columns)  # the LP's own multipliers price its columns
+        parts.descend(deadline, stop)
+        bound = parts.value()
         if best is None or bound < best[0]:
             flow = np.zeros((n, n))
             flow[rows, cols] = x
-            best = (bound, reduced, flow)
+            best = (bound, parts.reduced, flow)
         new_cuts = _violated_cuts(x, rows, cols, y, layout.root, cuts)
-        priced = _price(reduced, columns)
         if not new_cuts and not priced.any():
             break
         cuts.extend(new_cuts)
@@ -221,7 +228,7 @@ class _Glop:
 
     Variable order is that of creation (arcs as they come, then per node s,
     e, y); :meth:`solve` gives x in the order of :attr:`rows`/:attr:`cols`
-    and the duals in the order of :func:`_lagrangian`: out (m), in (m), the
+    and the duals in the order of :meth:`_Parts.of`: out (m), in (m), the
     end rows, the point rows, cuts.
     """
 
@@ -394,55 +401,133 @@ def _first_columns(c: np.ndarray, arcs: np.ndarray) -> np.ndarray:
     return keep & arcs
 
 
-def _lagrangian(c, arcs, layout: _Layout, cuts, duals):
-    """Bound and ``(n, n)`` reduced costs of the multipliers ``duals``.
+class _Parts:
+    """The Lagrangian of one choice of multipliers, by its parts.
 
     Dualizing every constraint with its multiplier (point-row and cut
     multipliers clipped at 0, so that each dualized inequality only adds)
     leaves a problem separable per variable in [0, ub]: its maximum,
-    ``constant + sum ub * max(rc, 0)``, bounds every path.
+    :meth:`value`, bounds every path. ``reduced`` ``(m, m)`` holds the arcs'
+    reduced costs (``-inf`` off the arcs), ``s_rc``, ``e_rc``, ``y_rc``
+    ``(m,)`` those of the start, end and visit variables.
     """
-    n = c.shape[0]
-    u, v = duals[:n], duals[n : 2 * n]
-    first = 2 * n
-    ends = duals[first : first + len(layout.ends)]
-    first += len(layout.ends)
-    mu = np.maximum(duals[first : first + layout.multi.size], 0.0)
-    lam = np.maximum(duals[first + layout.multi.size :], 0.0)
-    reduced = c - u[:, None] - v[None, :]
-    y_rc = u + v
-    for (members, k), weight in zip(cuts, lam):
-        if weight > 0.0:
-            idx = np.flatnonzero(members)
-            reduced[np.ix_(idx, idx)] -= weight
-            y_rc[idx] += weight
-            y_rc[k] -= weight
-    s_rc, e_rc = -v, -u
-    constant = 0.0
-    for weight, (s_coef, e_coef, y_coef) in zip(ends.tolist(), layout.ends):
-        constant += weight
-        s_rc = s_rc - weight * s_coef
-        e_rc = e_rc - weight * e_coef
-        y_rc = y_rc - weight * y_coef
-    if mu.size:
-        per_point = np.zeros(int(layout.groups.max()) + 1)
-        per_point[layout.multi] = mu
-        y_rc = y_rc - per_point[layout.groups]
-        constant += float(mu.sum())
-    positive = np.where(arcs, np.maximum(reduced, 0.0), 0.0)
-    bound = (
-        constant + positive.sum()
-        + (layout.s_ub * np.maximum(s_rc, 0.0)).sum()
-        + (layout.e_ub * np.maximum(e_rc, 0.0)).sum()
-        + np.maximum(y_rc, 0.0).sum()
-    )
-    return float(bound), reduced
+
+    def __init__(self, constant, reduced, s_rc, e_rc, y_rc, layout: _Layout):
+        self.constant, self.reduced, self.layout = constant, reduced, layout
+        self.s_rc, self.e_rc, self.y_rc = s_rc, e_rc, y_rc
+
+    @classmethod
+    def of(cls, c, arcs, layout: _Layout, cuts, duals) -> "_Parts":
+        """The parts of the multipliers ``duals``, in the order of :class:`_Glop`'s rows."""
+        n = c.shape[0]
+        u, v = duals[:n], duals[n : 2 * n]
+        first = 2 * n
+        ends = duals[first : first + len(layout.ends)]
+        first += len(layout.ends)
+        mu = np.maximum(duals[first : first + layout.multi.size], 0.0)
+        lam = np.maximum(duals[first + layout.multi.size :], 0.0)
+        reduced = c - u[:, None] - v[None, :]
+        y_rc = u + v
+        for (members, k), weight in zip(cuts, lam):
+            if weight > 0.0:
+                idx = np.flatnonzero(members)
+                reduced[np.ix_(idx, idx)] -= weight
+                y_rc[idx] += weight
+                y_rc[k] -= weight
+        reduced[~arcs] = -np.inf
+        s_rc, e_rc = -v, -u
+        constant = 0.0
+        for weight, (s_coef, e_coef, y_coef) in zip(ends.tolist(), layout.ends):
+            constant += weight
+            s_rc = s_rc - weight * s_coef
+            e_rc = e_rc - weight * e_coef
+            y_rc = y_rc - weight * y_coef
+        if mu.size:
+            per_point = np.zeros(int(layout.groups.max()) + 1)
+            per_point[layout.multi] = mu
+            y_rc = y_rc - per_point[layout.groups]
+            constant += float(mu.sum())
+        return cls(constant, reduced, s_rc, e_rc, y_rc, layout)
+
+    def value(self) -> float:
+        """The Lagrangian's value: an upper bound on every loop-free path."""
+        layout = self.layout
+        return float(
+            self.constant + np.maximum(self.reduced, 0.0).sum()
+            + (layout.s_ub * np.maximum(self.s_rc, 0.0)).sum()
+            + (layout.e_ub * np.maximum(self.e_rc, 0.0)).sum()
+            + np.maximum(self.y_rc, 0.0).sum()
+        )
+
+    def descend(self, deadline: float | None = None, stop=None) -> None:
+        """Lower :meth:`value` by exact minimization over the out-degree
+        multipliers, then the in-degree ones, the others held (block
+        coordinate descent), until a sweep gains less than
+        :data:`_DESCENT_GAIN` of the value or after :data:`_DESCENT_SWEEPS`.
+
+        The LP's multipliers are optimal only over the columns it holds: in
+        the first rounds many arcs outside them keep a large positive
+        reduced cost (the raw bound of the first round at 5,000 points is
+        1,500 times the optimum); each step gives every point back at most
+        one such arc. Every multiplier choice gives a valid bound, so this
+        only tightens it.
+        """
+        value = self.value()
+        for _ in range(_DESCENT_SWEEPS):
+            if (deadline is not None and time.perf_counter() > deadline) or requested(stop):
+                return
+            self._step(out=True)
+            self._step(out=False)
+            lower = self.value()
+            gained, value = value - lower, lower
+            if gained <= _DESCENT_GAIN * max(abs(value), 1.0):
+                return
+
+    def _step(self, out: bool) -> None:
+        """Each out-degree multiplier (``out``) or in-degree one at its best, the rest held.
+
+        Moving node i's multiplier by t changes the value by
+        ``sum_d max(d - t, 0) + max(t + y_rc, 0)`` plus a constant: d runs
+        over the reduced costs of its arcs (and of its end, or start,
+        variable where there is one). It is convex, with slope
+        ``[t > -y_rc] - #(d > t)``: least at ``min(d1, max(d2, -y_rc))`` for
+        the two largest d, d1 >= d2 (``-y_rc`` when there is none).
+        """
+        axis = 1 if out else 0
+        own, ub = (self.e_rc, self.layout.e_ub) if out else (self.s_rc, self.layout.s_ub)
+        d1, d2 = _top_two(self.reduced, axis)
+        ends = np.where(ub > 0.0, own, -np.inf)
+        first = np.maximum(d1, ends)
+        second = np.maximum(d2, np.minimum(d1, ends))
+        best = np.minimum(first, np.maximum(second, -self.y_rc))
+        delta = np.where(np.isfinite(best), best, -self.y_rc)
+        self.reduced -= delta[:, None] if out else delta[None, :]
+        self.y_rc = self.y_rc + delta
+        if out:
+            self.e_rc = self.e_rc - delta
+        else:
+            self.s_rc = self.s_rc - delta
+
+
+def _top_two(values: np.ndarray, axis: int) -> tuple[np.ndarray, np.ndarray]:
+    """The largest and second largest of ``values`` along ``axis`` (equal when tied)."""
+    at = values.argmax(axis=axis)
+    across = np.arange(values.shape[1 - axis])
+    index = (at, across) if axis == 0 else (across, at)
+    first = values[index]
+    values[index] = -np.inf
+    second = values.max(axis=axis)
+    values[index] = first
+    return first, second
 
 
 def _price(reduced: np.ndarray, columns: np.ndarray) -> np.ndarray:
-    """Arcs outside the LP with a positive reduced cost: each point's best few."""
-    eps = PRICING_THRESHOLD_RELATIVE * max(1.0, float(np.nanmax(np.abs(reduced))) if reduced.size else 1.0)
-    candidate = np.where(~columns & np.isfinite(reduced), reduced, -np.inf)
+    """Arcs outside the LP with a positive reduced cost (``-inf`` off the
+    arcs): each point's best few."""
+    arcs = np.isfinite(reduced)
+    scale = float(np.max(np.abs(reduced), where=arcs, initial=1.0))
+    eps = PRICING_THRESHOLD_RELATIVE * scale
+    candidate = np.where(~columns & arcs, reduced, -np.inf)
     candidate[candidate <= eps] = -np.inf
     picked = np.zeros_like(columns)
     if not np.isfinite(candidate).any():
