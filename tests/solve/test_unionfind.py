@@ -1,10 +1,11 @@
-"""The one union-find: components against a breadth-first reference."""
+"""The one union-find, and components of edge lists and of dense matrices against
+a breadth-first reference."""
 
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from robtest.solve.unionfind import DisjointSets, components
+from robtest.solve.unionfind import DisjointSets, components, matrix_components
 
 
 def reference_components(edges, n):
@@ -37,9 +38,13 @@ def test_components_match_breadth_first_search(case):
     n, edges = case
     a = np.array([e[0] for e in edges], dtype=np.int64)
     b = np.array([e[1] for e in edges], dtype=np.int64)
-    masks = components(a, b, n)
-    assert {frozenset(np.flatnonzero(m).tolist()) for m in masks} == reference_components(edges, n)
-    assert sum(int(m.sum()) for m in masks) == n
+    adjacency = np.zeros((n, n), dtype=bool)
+    adjacency[a, b] = True
+    for masks in (components(a, b, n), matrix_components(adjacency)):
+        assert {frozenset(np.flatnonzero(m).tolist()) for m in masks} == reference_components(edges, n)
+        assert sum(int(m.sum()) for m in masks) == n
+        firsts = [int(np.flatnonzero(m)[0]) for m in masks]
+        assert firsts == sorted(firsts)  # in the order of their smallest node
 
 
 def test_union_says_whether_it_joined_two_sets():

@@ -27,7 +27,7 @@ import numpy as np
 from ..errors import InfeasibleError
 from ..graph.model import Graph, symmetric_costs
 from .model import SearchOptions
-from .unionfind import components
+from .unionfind import matrix_components
 
 __all__ = ["Problem", "search_problem"]
 
@@ -106,9 +106,7 @@ class Problem:
         """``(k,) int`` node sets of the weakly connected components of the
         arcs, in the order of their smallest node. A trajectory's nodes all
         lie in one of them."""
-        a, b = np.nonzero(self.arcs)
-        masks = components(a, b, self.m)
-        return sorted((np.flatnonzero(c) for c in masks), key=lambda idx: int(idx[0]))
+        return [np.flatnonzero(c) for c in matrix_components(self.arcs)]
 
     def restrict(self, nodes: np.ndarray) -> Problem:
         """The same search over the nodes ``nodes`` ``(k,) int`` only (their
