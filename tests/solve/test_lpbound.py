@@ -193,3 +193,13 @@ def test_the_first_round_bound_is_near_the_converged_one():
     converged = lp_bound(problem(graph)).bound
     first = lp_bound(problem(graph), max_rounds=1).bound
     assert converged <= first <= 1.01 * converged
+
+
+def test_a_descent_past_its_deadline_still_makes_one_sweep():
+    """A round that ends at the deadline still gets its bound descended once
+    (its raw bound may be thousands of times the optimum)."""
+    for seed in range(10):
+        parts, _ = random_parts(seed)
+        before = parts.value()
+        parts.descend(deadline=0.0)
+        assert parts.value() < before

@@ -463,7 +463,8 @@ class _Parts:
         """Lower :meth:`value` by exact minimization over the out-degree
         multipliers, then the in-degree ones, the others held (block
         coordinate descent), until a sweep gains less than
-        :data:`_DESCENT_GAIN` of the value or after :data:`_DESCENT_SWEEPS`.
+        :data:`_DESCENT_GAIN` of the value, after :data:`_DESCENT_SWEEPS`,
+        or past ``deadline`` after the first sweep (or once ``stop`` is set).
 
         The LP's multipliers are optimal only over the columns it holds: in
         the first rounds many arcs outside them keep a large positive
@@ -473,8 +474,9 @@ class _Parts:
         only tightens it.
         """
         value = self.value()
-        for _ in range(_DESCENT_SWEEPS):
-            if (deadline is not None and time.perf_counter() > deadline) or requested(stop):
+        for sweep in range(_DESCENT_SWEEPS):
+            # the first sweep even past the deadline: a round's raw bound is worth little without
+            if requested(stop) or (sweep and deadline is not None and time.perf_counter() > deadline):
                 return
             self._step(out=True)
             self._step(out=False)
