@@ -208,3 +208,32 @@ def test_insertion_is_best_insertion_at_every_step(seed, slots, monkeypatch):
         chain = heuristic._fragments(w, groups, guide, tour, pb.symmetric)
     found = heuristic._insert_greedily(w, groups, list(tour), chain)
     assert found.tolist() == best_insertion_by_rescanning(w, groups, list(tour), chain)
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_a_deadline_during_insertion_still_places_the_rest(seed):
+    """Past the deadline the points left go in at once: a valid path through
+    every point when every move exists, and at least as many points as the
+    exact insertion's first steps otherwise."""
+    rng = np.random.default_rng(900 + seed)
+    density = 1.0 if seed % 2 else 0.7
+    if seed % 3 == 2:
+        graph = random_grouped_graph(rng, 50, max_nodes=2, density=density)
+    else:
+        graph = random_graph(rng, 80, density, symmetric=seed % 4 == 0)
+    pb = search_problem(graph, SearchOptions())
+    w = pb.weights()
+    groups = np.append(pb.groups, pb.n_points)
+    seed_tour = heuristic._seed_path(w, groups, pb)
+    chain = np.full(pb.m + 1, -1)
+    if seed % 4 == 3:
+        guide = np.where(rng.random((pb.m, pb.m)) < 0.05, 1.0, 0.0)
+        chain = heuristic._fragments(w, groups, guide, seed_tour, pb.symmetric)
+    rushed = heuristic._insert_greedily(w, groups, list(seed_tour), chain, deadline=0.0)
+    path = rushed[1:-1]
+    assert check_path(graph, path, SearchOptions()) == pytest.approx(pb.path_cost(path))
+    points = len(set(pb.groups[path].tolist()))
+    if density == 1.0:
+        assert points == pb.n_points
+    else:
+        assert points > 32

@@ -391,9 +391,10 @@ def _insert_greedily(
     """Insert, one at a time, the node (or fragment) whose best insertion gains most.
 
     Each unvisited fragment (a single node without ``chain``) keeps its
-    best insertion slots (:class:`_Slots`). Past ``deadline``, or once
-    ``stop`` is set, the shorter path built so far is returned. A fragment
-    holding a point already on the tour (through another node) is dead.
+    best insertion slots (:class:`_Slots`). Past ``deadline`` the rest go
+    in at once (:func:`_place_rest`); once ``stop`` is set, the shorter
+    path built so far is returned. A fragment holding a point already on
+    the tour (through another node) is dead.
     """
     n = w.shape[0] - 1
     depot = n
@@ -440,10 +441,12 @@ def _insert_greedily(
         if not np.isfinite(best[h]):
             break
         inserted += 1
-        if inserted % 32 == 0 and (
-            (deadline is not None and time.perf_counter() > deadline) or requested(stop)
-        ):
-            break
+        if inserted % 32 == 0:
+            if requested(stop):
+                break
+            if deadline is not None and time.perf_counter() > deadline:
+                _place_rest(w, nxt, chain, slots, gain, active, groups, placed if grouped else None)
+                break
         a = slots.best_slot(h)
         b = int(nxt[a])
         t = int(tail[h])
@@ -469,6 +472,38 @@ def _insert_greedily(
             slots.fill(empty, _tour_order(nxt, depot)[:-1])
             gain = slots.best()
     return _tour_order(nxt, depot)
+
+
+def _place_rest(w, nxt, chain, slots: "_Slots", gain, active, groups, placed) -> None:
+    """Every live fragment left goes in, best gain first, after the best of
+    its listed slots that still joins it by arcs.
+
+    For a deadline that comes during the insertion: the lists are no longer
+    kept (a slot's gain is as it was listed), so this is O(n _SLOTS) where
+    stopping would leave the points out (the whole insertion of 5,000
+    points takes 2.5 s). ``placed`` (points on the tour) is None when every
+    point has one node.
+    """
+    order = np.flatnonzero(active)
+    for h in order[np.argsort(-gain[order], kind="stable")].tolist():
+        members = [h]
+        while chain[members[-1]] >= 0:
+            members.append(int(chain[members[-1]]))
+        if placed is not None and placed[groups[members]].any():
+            continue
+        t = members[-1]
+        for k in np.argsort(-slots.gain[:, h], kind="stable").tolist():
+            s = int(slots.slot[k, h])
+            if s < 0:
+                continue
+            b = int(nxt[s])
+            if np.isfinite(w[s, h]) and np.isfinite(w[t, b]):
+                for u, v in zip(members[:-1], members[1:]):
+                    nxt[u] = v
+                nxt[s], nxt[t] = h, b
+                if placed is not None:
+                    placed[groups[members]] = True
+                break
 
 
 #: Insertion slots each unvisited fragment keeps (:class:`_Slots`).
@@ -595,6 +630,8 @@ def _local_search(
     move, or ``n`` or-opt evaluations (about the same work). ``lists`` and
     ``best`` (:func:`_best_arcs`) are built from ``w`` when not given.
     """
+    if (deadline is not None and time.perf_counter() > deadline) or requested(stop):
+        return tour  # no time for a move, nor for its lists (2.7 s at 5,000 points)
     n_nodes = w.shape[0]
     succ, pred = best if best is not None else _best_arcs(w)
     lists = lists or neighbour_lists(w)
