@@ -5,7 +5,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from robtest.solve.unionfind import DisjointSets, components, matrix_components
+from robtest.solve.unionfind import DisjointSets, component_labels, matrix_components
 
 
 def reference_components(edges, n):
@@ -40,7 +40,8 @@ def test_components_match_breadth_first_search(case):
     b = np.array([e[1] for e in edges], dtype=np.int64)
     adjacency = np.zeros((n, n), dtype=bool)
     adjacency[a, b] = True
-    for masks in (components(a, b, n), matrix_components(adjacency)):
+    count, labels = component_labels(a, b, n)
+    for masks in ([labels == k for k in range(count)], matrix_components(adjacency)):
         assert {frozenset(np.flatnonzero(m).tolist()) for m in masks} == reference_components(edges, n)
         assert sum(int(m.sum()) for m in masks) == n
         firsts = [int(np.flatnonzero(m)[0]) for m in masks]

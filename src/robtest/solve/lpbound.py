@@ -43,7 +43,7 @@ from ..tolerances import (
 )
 from .problem import Problem
 from .stopping import call_watching, requested
-from .unionfind import components
+from .unionfind import component_labels
 
 __all__ = ["LpBound", "lp_bound", "simple_bound"]
 
@@ -525,41 +525,44 @@ def _top_two(values: np.ndarray, axis: int) -> tuple[np.ndarray, np.ndarray]:
 
 def _price(reduced: np.ndarray, columns: np.ndarray) -> np.ndarray:
     """Arcs outside the LP with a positive reduced cost (``-inf`` off the
-    arcs): each point's best few."""
+    arcs): each point's best few (a partial sort only of the rows with more
+    than that many)."""
     arcs = np.isfinite(reduced)
-    scale = float(np.max(np.abs(reduced), where=arcs, initial=1.0))
+    scale = max(1.0, float(reduced.max(initial=0.0)), -float(np.min(reduced, where=arcs, initial=0.0)))
     eps = PRICING_THRESHOLD_RELATIVE * scale
-    candidate = np.where(~columns & arcs, reduced, -np.inf)
-    candidate[candidate <= eps] = -np.inf
-    picked = np.zeros_like(columns)
-    if not np.isfinite(candidate).any():
-        return picked
-    n = reduced.shape[0]
-    k = min(_PRICE_ARCS, n - 1)
-    best = np.argpartition(-candidate, k - 1, axis=1)[:, :k]
-    rows = np.repeat(np.arange(n), k)
-    flat = best.ravel()
-    ok = np.isfinite(candidate[rows, flat])
-    picked[rows[ok], flat[ok]] = True
+    picked = ~columns & (reduced > eps)
+    k = min(_PRICE_ARCS, reduced.shape[0] - 1)
+    many = np.flatnonzero(picked.sum(axis=1) > k)
+    if many.size:
+        candidate = np.where(picked[many], reduced[many], -np.inf)
+        best = np.argpartition(-candidate, k - 1, axis=1)[:, :k]
+        picked[many] = False
+        picked[many[:, None], best] = True
     return picked
 
 
 def _violated_cuts(x, rows, cols, y, root, known):
     """Subtour cuts violated by the LP solution, from its support's components
-    (none holding a node of ``root`` ``(n,) bool``)."""
+    (none holding a node of ``root`` ``(n,) bool``), every component's
+    violation at once."""
     n = root.size
     seen = {(members.tobytes(), k) for members, k in known}
     found = []
     for threshold in _THRESHOLDS:
         keep = x > threshold
-        for members in components(rows[keep], cols[keep], n):
-            if members.sum() < 2 or (members & root).any():
-                continue
-            k = int(np.argmax(np.where(members, y, -np.inf)))
-            inside = members[rows] & members[cols]
-            violation = x[inside].sum() - (y[members].sum() - y[k])
+        count, label = component_labels(rows[keep], cols[keep], n)
+        size = np.bincount(label, minlength=count)
+        rooted = np.bincount(label, weights=root, minlength=count) > 0
+        inner = label[rows] == label[cols]
+        arcs_in = np.bincount(label[rows[inner]], weights=x[inner], minlength=count)
+        visits = np.bincount(label, weights=y, minlength=count)
+        order = np.lexsort((-y, label))  # each component's node of most visit first
+        top = order[np.searchsorted(label[order], np.arange(count))]
+        violation = arcs_in - (visits - y[top])
+        for c in np.flatnonzero((size >= 2) & ~rooted & (violation > CUT_VIOLATION)).tolist():
+            members, k = label == c, int(top[c])
             key = (members.tobytes(), k)
-            if violation > CUT_VIOLATION and key not in seen:
+            if key not in seen:
                 seen.add(key)
                 found.append((members, k))
     return found

@@ -1,13 +1,13 @@
-"""Disjoint sets (union-find) over ``0..n-1``, for the solvers.
+"""Disjoint sets (union-find) and connected components over ``0..n-1``, for the solvers.
 
 Contract: :class:`DisjointSets` answers "same set?" with path halving;
-:func:`components` gives the connected components of an undirected edge
-list as boolean masks, in the order of their smallest node (so that the
+:func:`component_labels` gives the connected components of an undirected
+edge list as labels, in the order of their smallest node (so that the
 subtour cuts built from them come in a fixed order), and
-:func:`matrix_components` the same of a dense adjacency matrix. The
-heuristic's fragments use the union-find, the LP's subtour separation
-:func:`components`, the search's split into components
-:func:`matrix_components`.
+:func:`matrix_components` those of a dense adjacency matrix as masks in
+the same order. The heuristic's fragments use the union-find, the LP's
+subtour separation :func:`component_labels`, the search's split into
+components :func:`matrix_components`.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
-__all__ = ["DisjointSets", "components", "matrix_components"]
+__all__ = ["DisjointSets", "component_labels", "matrix_components"]
 
 
 class DisjointSets:
@@ -51,7 +51,7 @@ class DisjointSets:
         return True
 
 
-def components(a: np.ndarray, b: np.ndarray, n: int) -> list[np.ndarray]:
+def component_labels(a: np.ndarray, b: np.ndarray, n: int) -> tuple[int, np.ndarray]:
     """Connected components of the undirected edges ``a[k] - b[k]`` over ``n`` nodes.
 
     Parameters
@@ -63,25 +63,24 @@ def components(a: np.ndarray, b: np.ndarray, n: int) -> list[np.ndarray]:
 
     Returns
     -------
-    list of (n,) bool
-        One mask per component, in the order of their smallest node.
+    count : int
+    labels : (n,) int
+        Each node's component, label k the k-th in the order of their
+        smallest node.
 
     Examples
     --------
-    >>> masks = components(np.array([0, 3]), np.array([2, 1]), 4)
-    >>> [np.flatnonzero(c).tolist() for c in masks]
-    [[0, 2], [1, 3]]
+    >>> component_labels(np.array([0, 3]), np.array([2, 1]), 4)
+    (2, array([0, 1, 0, 1], dtype=int32))
     """
     edges = coo_matrix((np.ones(len(a), dtype=np.int8), (np.asarray(a), np.asarray(b))), shape=(n, n))
-    count, labels = connected_components(edges, directed=True, connection="weak")
-    # labels come in the order of each component's smallest node (nodes are scanned in order)
-    return [labels == k for k in range(count)]
+    # scipy labels nodes as it scans them in order: the order of each component's smallest node
+    return connected_components(edges, directed=True, connection="weak")
 
 
 def matrix_components(adjacency: np.ndarray) -> list[np.ndarray]:
     """Weakly connected components of a dense ``(n, n) bool`` adjacency
-    matrix, as :func:`components` gives them (masks in the order of their
-    smallest node).
+    matrix, as masks in the order of their smallest node.
 
     By breadth-first search over whole rows and columns at once: 0.05 s
     over the 19.6 M arcs of 5,000 points, where building scipy's sparse
