@@ -515,10 +515,10 @@ class _Slots:
 
     A slot is the tour arc after a node s. Inserting a fragment after s
     replaces that slot by new ones (s -> head, the fragment's own arcs,
-    tail -> old successor) and leaves every other slot's gain as it was, so each fragment keeps
-    its :data:`_SLOTS` best in ``gain``/``slot`` (``(_SLOTS, n)``, in no
-    order, ``-inf``/-1 where empty) and a ``floor`` that no slot outside
-    its list exceeds: a slot that goes leaves the lists, a new one enters
+    tail -> old successor) and leaves every other slot's gain as it was,
+    so each fragment keeps its :data:`_SLOTS` best in ``gain``/``slot``
+    (``(_SLOTS, n)``, in no order, ``-inf``/-1 where empty) and a
+    ``floor`` that no slot outside its list exceeds: a slot that goes leaves the lists, a new one enters
     every list whose worst entry it beats (in its place), and only a
     fragment whose best entry falls below its floor is evaluated against
     the whole tour again. The best entry is then always the fragment's best

@@ -1,10 +1,11 @@
 """An LP upper bound on loop-free paths, and the arcs it rules out.
 
 Contract: :func:`lp_bound` returns a bound that is valid whatever the LP
-solver's accuracy: the LP (GLOP) only *suggests* multipliers; the bound is
-the Lagrangian value of those multipliers, recomputed here in float64 over
-every arc of the graph, and every multiplier choice (cut multipliers >= 0)
-gives an upper bound on the cost of every loop-free path. The same
+solver's accuracy: the LP (GLOP) only *suggests* multipliers, which a
+descent here improves further; the bound is the Lagrangian value of the
+multipliers, computed here in float64 over every arc of the graph, and
+every multiplier choice (cut multipliers >= 0) gives an upper bound on the
+cost of every loop-free path. The same
 multipliers give each arc a reduced cost ``rc``: a path that uses arc a
 costs at most ``bound + min(rc[a], 0)``, so an arc whose value is below the
 best cost known (or below ``min_cost``) can be left out of the exact search
