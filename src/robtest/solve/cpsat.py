@@ -500,7 +500,9 @@ class _Search:
         else:
             budget.update(deadline=min(time.perf_counter() + share, self.deadline))
         counts: dict = {}
-        self.offer(heuristic_path(self.problem, guide=guide, counts=counts, **budget))
+        if self.improver is None:
+            self.improver = PathImprover(self.problem)
+        self.offer(heuristic_path(self.problem, guide=guide, counts=counts, improver=self.improver, **budget))
         if self.deterministic:
             self.work_s += counts.get("steps", 0) / rate
         key = "heuristic_s" if guide is None else "guided_s"

@@ -49,6 +49,7 @@ def heuristic_path(
     max_steps: int | None = None,
     stop=None,
     counts: dict | None = None,
+    improver: "PathImprover | None" = None,
 ) -> tuple[int, ...]:
     """A good loop-free path of high cost, found greedily then improved.
 
@@ -69,6 +70,9 @@ def heuristic_path(
         far is returned.
     counts : dict, optional
         Receives ``"steps"``: the local-search moves tried.
+    improver : PathImprover, optional
+        Of the same problem: its weights and neighbour lists are used, and
+        built there once for every later call (2.7 s at 5,000 points).
 
     Returns
     -------
@@ -95,7 +99,7 @@ def heuristic_path(
     if problem.closed:
         return _closed_loop(problem, deadline, guide, max_steps, stop, counts)
     start, end = problem.start, problem.end
-    w = problem.weights()
+    w = problem.weights() if improver is None else improver.weights()[0]
     # The depot is a point of its own.
     groups = np.append(problem.groups, problem.n_points)
     seed = _seed_path(w, groups, problem)
@@ -108,7 +112,9 @@ def heuristic_path(
         if free_ends:
             seed = _longest_fragment(chain, n) or seed
     tour = _insert_greedily(w, groups, seed, chain, None if max_steps is not None else deadline, stop)
-    tour = _local_search(w, groups, tour, deadline, max_steps, problem.grouped, stop, counts)
+    late = deadline is not None and time.perf_counter() > deadline  # no local search: no lists
+    lists = {} if improver is None or late else {"lists": improver.weights()[1], "best": improver.best_arcs()}
+    tour = _local_search(w, groups, tour, deadline, max_steps, problem.grouped, stop, counts, **lists)
     return tuple(int(v) for v in tour[1:-1])
 
 
@@ -202,6 +208,13 @@ class PathImprover:
             self._loops = {home: (w, neighbour_lists(w))}  # one loop's weights at a time
         return self._loops[home]
 
+    def best_arcs(self, home: int | None = None):
+        """:func:`_best_arcs` of :meth:`weights` (0.2-0.8 s at 2,000 points:
+        once, not at every call)."""
+        if self._best is None or self._best[0] != home:
+            self._best = (home, _best_arcs(self.weights(home)[0]))
+        return self._best[1]
+
     def improve(self, path, deadline: float | None = None, max_steps: int | None = None,
                 stop=None, seed: int = 0, counts: dict | None = None) -> tuple[int, ...]:
         """A trajectory of the same points, at least as costly as ``path``.
@@ -233,11 +246,8 @@ class PathImprover:
         w, lists = self.weights(home)
         tour = np.array([n, *inner, n], dtype=np.int64)
         before = _tour_cost(w, tour)
-        if self._best is None or self._best[0] != home:
-            # (0.2-0.8 s at 2,000 points: once, not at every call)
-            self._best = (home, _best_arcs(w))
         tour = _local_search(w, self.groups, tour, deadline, max_steps, problem.grouped, stop, counts,
-                             kicks=True, seed=seed, lists=lists, best=self._best[1])
+                             kicks=True, seed=seed, lists=lists, best=self.best_arcs(home))
         if not _tour_cost(w, tour) > before:
             return path
         body = tuple(int(v) for v in tour[1:-1])
@@ -475,14 +485,14 @@ def _insert_greedily(
 
 
 def _place_rest(w, nxt, chain, slots: "_Slots", gain, active, groups, placed) -> None:
-    """Every live fragment left goes in, best gain first, after the best of
-    its listed slots that still joins it by arcs.
+    """Every live fragment left goes in, best listed gain first, after the
+    listed slot that gains most as the tour now is.
 
     For a deadline that comes during the insertion: the lists are no longer
-    kept (a slot's gain is as it was listed), so this is O(n _SLOTS) where
-    stopping would leave the points out (the whole insertion of 5,000
-    points takes 2.5 s). ``placed`` (points on the tour) is None when every
-    point has one node.
+    kept (a slot that went stays listed, with its new successor; a new one
+    is not), so this is O(n _SLOTS) where stopping would leave the points
+    out (the whole insertion of 5,000 points takes 2.5 s). ``placed``
+    (points on the tour) is None when every point has one node.
     """
     order = np.flatnonzero(active)
     for h in order[np.argsort(-gain[order], kind="stable")].tolist():
@@ -492,18 +502,18 @@ def _place_rest(w, nxt, chain, slots: "_Slots", gain, active, groups, placed) ->
         if placed is not None and placed[groups[members]].any():
             continue
         t = members[-1]
-        for k in np.argsort(-slots.gain[:, h], kind="stable").tolist():
-            s = int(slots.slot[k, h])
-            if s < 0:
-                continue
-            b = int(nxt[s])
-            if np.isfinite(w[s, h]) and np.isfinite(w[t, b]):
-                for u, v in zip(members[:-1], members[1:]):
-                    nxt[u] = v
-                nxt[s], nxt[t] = h, b
-                if placed is not None:
-                    placed[groups[members]] = True
-                break
+        listed = slots.slot[:, h][slots.slot[:, h] >= 0]
+        after = nxt[listed]
+        # what each listed slot gains now, its successor as it is
+        now = w[listed, h] + w[t, after] - w[listed, after]
+        if not listed.size or not np.isfinite(now.max()):
+            continue
+        s = int(listed[int(np.argmax(now))])
+        for u, v in zip(members[:-1], members[1:]):
+            nxt[u] = v
+        nxt[s], nxt[t] = h, int(nxt[s])
+        if placed is not None:
+            placed[groups[members]] = True
 
 
 #: Insertion slots each unvisited fragment keeps (:class:`_Slots`).
