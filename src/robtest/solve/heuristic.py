@@ -455,7 +455,7 @@ def _insert_greedily(
             if requested(stop):
                 break
             if deadline is not None and time.perf_counter() > deadline:
-                _place_rest(w, nxt, chain, slots, gain, active, groups, placed if grouped else None)
+                _place_rest(nxt, chain, slots, gain, active, groups, placed if grouped else None)
                 break
         a = slots.best_slot(h)
         b = int(nxt[a])
@@ -484,7 +484,7 @@ def _insert_greedily(
     return _tour_order(nxt, depot)
 
 
-def _place_rest(w, nxt, chain, slots: "_Slots", gain, active, groups, placed) -> None:
+def _place_rest(nxt, chain, slots: "_Slots", gain, active, groups, placed) -> None:
     """Every live fragment left goes in, best listed gain first, after the
     listed slot that gains most as the tour now is.
 
@@ -503,10 +503,10 @@ def _place_rest(w, nxt, chain, slots: "_Slots", gain, active, groups, placed) ->
             continue
         t = members[-1]
         listed = slots.slot[:, h][slots.slot[:, h] >= 0]
-        after = nxt[listed]
-        # what each listed slot gains now, its successor as it is
-        now = w[listed, h] + w[t, after] - w[listed, after]
-        if not listed.size or not np.isfinite(now.max()):
+        if not listed.size:
+            continue
+        now = slots.gains(listed, np.array([h]))[:, 0]  # each slot's successor as it now is
+        if not np.isfinite(now.max()):
             continue
         s = int(listed[int(np.argmax(now))])
         for u, v in zip(members[:-1], members[1:]):
@@ -547,7 +547,7 @@ class _Slots:
         self.slot = np.full((_SLOTS, n), -1)
         self.floor = np.full(n, -np.inf)
 
-    def _gains(self, slots: np.ndarray, heads: np.ndarray) -> np.ndarray:
+    def gains(self, slots: np.ndarray, heads: np.ndarray) -> np.ndarray:
         """``(len(slots), len(heads))``: what inserting each fragment after each slot gains."""
         w, after, tail = self.w, self.nxt[slots], self.tail
         return (w[np.ix_(slots, heads)] + self.inner[heads][None, :]
@@ -559,7 +559,7 @@ class _Slots:
             return
         k = min(_SLOTS, slots.size)
         for part in np.array_split(heads, max(1, heads.size * slots.size // 4_000_000)):
-            g = self._gains(slots, part)
+            g = self.gains(slots, part)
             top = np.argpartition(-g, k - 1, axis=0)[:k] if slots.size > k else np.arange(k)[:, None]
             top = np.broadcast_to(top, (k, part.size))
             values = np.take_along_axis(g, top, axis=0)
